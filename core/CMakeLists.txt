@@ -1,0 +1,21 @@
+add_library(sspc_core
+    src/adam.cpp
+    src/combination.cpp
+    src/correct.cpp
+    src/half_frame.cpp
+    src/metrics.cpp
+    src/options.cpp
+    src/parameter_network.cpp
+    src/patch_grid.cpp
+    src/report.cpp
+)
+add_library(sspc::core ALIAS sspc_core)
+target_include_directories(sspc_core
+    PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)  # Highway re-includes combination.cpp by name
+target_compile_definitions(sspc_core
+    PRIVATE SSPC_VERSION="${PROJECT_VERSION}"
+    # SSSE3 adds compile time and nothing over SSE4 on any CPU that runs Cycles.
+    PRIVATE HWY_DISABLED_TARGETS=HWY_SSSE3)
+target_link_libraries(sspc_core PUBLIC OpenMP::OpenMP_CXX PRIVATE hwy::hwy hwy::hwy_contrib DNNL::dnnl)
+target_compile_options(sspc_core PRIVATE -Wall -Wextra)

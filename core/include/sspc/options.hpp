@@ -1,0 +1,54 @@
+// Every knob of the post-correction, and the named presets that set them together.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace sspc {
+
+/// The four combination functions of the supplementary's ablation.
+/// A: Eq. 1 (y + z_c - z_i), no cross-bilateral weights; B: Eq. 1 with Eq. 3 weights;
+/// C: Eq. 2 (learned slopes on z, albedo, normal), no weights; D: Eq. 2 with weights (paper).
+enum class Setting { A, B, C, D };
+
+/// Options of one correction. The defaults are the paper's (the `paper` preset).
+struct Options {
+    Setting setting = Setting::D;
+    int window = 19;          ///< combination window side (odd, >= 1)
+    int epochs = 20;          ///< passes over the shuffled patch list
+    int patch_size = 128;     ///< training patch side
+    int patch_stride = 64;    ///< training patch grid spacing
+    int batch_size = 16;      ///< patches per Adam step
+    int hidden_layers = 8;    ///< 3x3 conv + ReLU layers before the output conv
+    int hidden_width = 16;    ///< filters per hidden layer
+    bool warmup_step = true;  ///< the official script's extra first step on 16 random patches
+    float learning_rate_scale = 0.01f;  ///< lr = scale * sqrt(mean((yA - yB)^2 / 4))
+    std::uint64_t seed = 0;             ///< network initialisation and patch shuffling
+    int threads = 0;                    ///< 0: OpenMP's default
+    /// Make the output independent of the thread count (fixed-order reductions in the
+    /// network's weight gradients). Costs some speed; see benchmarks/RESULTS.md.
+    bool deterministic = false;
+    std::string preset = "paper";  ///< the preset these options started from (for reports)
+};
+
+/// Names of the presets, fastest first.
+std::vector<std::string> preset_names();
+
+/// One line describing what a preset trades, for --help texts and UIs.
+std::string preset_description(std::string_view name);
+
+/// The options of a named preset, or std::nullopt for an unknown name.
+std::optional<Options> preset(std::string_view name);
+
+/// "A".."D" for a setting, and back (std::nullopt for anything else).
+char setting_name(Setting s);
+std::optional<Setting> parse_setting(std::string_view name);
+
+/// Checks that the options are usable; returns an empty string, or a message naming the
+/// first bad option (e.g. "window must be odd and >= 1 (got 4)").
+std::string validate(const Options& options);
+
+}  // namespace sspc

@@ -1,0 +1,56 @@
+// The small CNN that predicts the combination's per-pixel parameters, on oneDNN.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace sspc {
+
+/// hidden_layers × (3×3 conv, `width` filters, ReLU), then a 3×3 conv to `outputs` channels;
+/// zero "same" padding, Glorot-uniform kernels, zero biases, Adam (Keras form). Tensors
+/// exchanged with the caller are planar NCHW float32.
+class ParameterNetwork {
+  public:
+    ParameterNetwork(int inputs, int outputs, int hidden_layers, int width, std::uint64_t seed);
+    ~ParameterNetwork();
+    ParameterNetwork(const ParameterNetwork&) = delete;
+    ParameterNetwork& operator=(const ParameterNetwork&) = delete;
+
+    /// Runs the network on `batch` images of height×width (input: NCHW with padded_inputs()
+    /// channels per image, those past inputs() zero)
+    /// and returns the raw outputs (NCHW, `outputs` channels), valid until the next call.
+    /// With `for_training`, keeps the activations that backward() needs.
+    const float* forward(const float* input, int batch, int height, int width, bool for_training);
+
+    /// Back-propagates d(loss)/d(outputs) (NCHW, the shape of the last training forward())
+    /// into the weight gradients. `deterministic`: fixed-order reduction over the batch, so
+    /// the gradients do not depend on the thread count.
+    void backward(const float* grad_output, bool deterministic);
+
+    /// One Adam step (beta1 0.9, beta2 0.999, eps 1e-7, Keras' bias correction) with the
+    /// gradients of the last backward().
+    void adam_step(float learning_rate);
+
+    long long parameter_count() const;
+    int inputs() const;
+    /// Channels per image that forward() reads: inputs() rounded up to 16 (zeros after).
+    int padded_inputs() const;
+    int outputs() const;
+    /// Multiply-adds per pixel of one forward pass, padding excluded (for FLOP counts).
+    double macs_per_pixel() const;
+
+    /// Flattened weights and biases, layer by layer (OIHW over padded_inputs() for the first
+    /// layer, then bias), and the gradients of the last backward() in the same order: for
+    /// tests and finite-difference checks.
+    std::vector<float> parameters() const;
+    std::vector<float> gradients() const;
+    /// Replaces every parameter (the layout of parameters()); throws on a size mismatch.
+    void set_parameters(const std::vector<float>& values);
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sspc

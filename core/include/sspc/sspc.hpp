@@ -1,0 +1,65 @@
+// sspc: self-supervised post-correction of denoised Monte Carlo renders
+// (Back, Hua, Hachisuka, Moon, SIGGRAPH 2022). The one header an application needs.
+//
+//   sspc::Inputs in;
+//   in.noisy_a = sspc::ImageView::interleaved(ya, w, h, 3);   ... (name every image)
+//   sspc::Options opt = *sspc::preset("paper");
+//   sspc::Report report;
+//   sspc::Status s = sspc::correct(out_view, in, opt, &report, progress);
+//   if (!s) std::cerr << s.message << "\n";
+#pragma once
+
+#include <functional>
+#include <string>
+#include <string_view>
+
+#include "sspc/image_view.hpp"
+#include "sspc/metrics.hpp"
+#include "sspc/options.hpp"
+#include "sspc/report.hpp"
+
+namespace sspc {
+
+/// The library version, "MAJOR.MINOR.PATCH".
+const char* version();
+
+/// The images of one frame rendered as two independent halves A and B (two seeds, each half
+/// the sample budget). Colour buffers need >= 3 channels (only RGB is read; alpha ignored).
+/// Feature buffers are optional per kind but must be given for both halves or neither:
+/// a missing kind is removed from the model (its weight term, slope and network inputs).
+struct Inputs {
+    ImageView noisy_a, noisy_b;            ///< required: y_A, y_B (RGB)
+    ImageView denoised_a, denoised_b;      ///< required: z_A = D(y_A), z_B = D(y_B) (RGB)
+    ImageView albedo_a, albedo_b;          ///< optional: 3 channels
+    ImageView normal_a, normal_b;          ///< optional: 3 channels (XYZ)
+    ImageView visibility_a, visibility_b;  ///< optional: 1 channel read (e.g. AO)
+    ImageView depth_a, depth_b;            ///< optional: 1 channel; a network input only
+};
+
+/// Outcome of a call. Converts to true on success; `message` names the argument at fault.
+struct Status {
+    enum class Code { Ok, InvalidArgument, Cancelled, Internal };
+    Code code = Code::Ok;
+    std::string message;
+
+    explicit operator bool() const { return code == Code::Ok; }
+    static Status ok() { return {}; }
+    static Status invalid(std::string m) { return {Code::InvalidArgument, std::move(m)}; }
+    static Status cancelled() { return {Code::Cancelled, "cancelled"}; }
+};
+
+/// Called between units of work (every Adam step, every inference slab) on the calling thread
+/// with the overall fraction done in [0, 1] and the stage name ("warmup", "epoch 3/20",
+/// "inference"). Return false to cancel: correct() then returns Code::Cancelled promptly.
+using ProgressFn = std::function<bool(float fraction, std::string_view stage)>;
+
+/// Corrects one frame: trains the parameter network on this frame alone (self-supervised,
+/// each half's combination against the other half's noisy image) and writes
+/// max(0.5 * (g(y_A, z_A) + g(y_B, z_B)), 0) into `dst` (RGB, >= 3 channels, the inputs' size;
+/// extra channels untouched). `report` (optional) receives timings, losses and settings.
+/// Returns InvalidArgument (nothing written) for missing or mismatched images or bad options,
+/// Cancelled (nothing written) when `progress` returned false.
+Status correct(const MutableImageView& dst, const Inputs& inputs, const Options& options = {},
+               Report* report = nullptr, const ProgressFn& progress = {});
+
+}  // namespace sspc

@@ -1,0 +1,447 @@
+// The parameter network on oneDNN: forward, backward-data and backward-weights convolution
+// primitives. Master weights live in plain OIHW (Glorot init and Adam work there); each
+// primitive gets them reordered into whatever blocked layout it chose.
+#include "sspc/parameter_network.hpp"
+
+#include <omp.h>
+
+#include <cmath>
+#include <map>
+#include <oneapi/dnnl/dnnl.hpp>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+
+#include "random.hpp"
+#include "sspc/adam.hpp"
+#include "thread_count_scope.hpp"
+
+namespace sspc {
+
+using dnnl::memory;
+using tag = memory::format_tag;
+using dt = memory::data_type;
+
+namespace {
+
+// The activation layouts oneDNN may pick for our shapes. All keep the batch outermost, so
+// image n of a batch tensor starts at n * (size / batch) bytes.
+tag layout_tag(const memory::desc& desc, const memory::dims& dims) {
+    for (tag t : {tag::nchw, tag::nhwc, tag::nChw8c, tag::nChw16c, tag::nChw4c})
+        if (memory::desc(dims, dt::f32, t) == desc) return t;
+    throw std::runtime_error("parameter network: oneDNN chose an unsupported activation layout");
+}
+
+void relu_backward(float* diff, const float* activation, size_t count) {
+#pragma omp parallel for simd schedule(static)
+    for (size_t i = 0; i < count; ++i)
+        if (!(activation[i] > 0.0f)) diff[i] = 0.0f;
+}
+
+}  // namespace
+
+// One conv layer's master parameters, their gradients and Adam state.
+struct Layer {
+    int in = 0, out = 0;
+    std::vector<float> weights, bias, grad_weights, grad_bias;
+    Adam adam_weights{0}, adam_bias{0};
+    memory::dims weight_dims() const { return {out, in, 3, 3}; }
+};
+
+// Primitives and buffers for one (batch, height, width, training) shape.
+struct Plan {
+    struct Step {
+        dnnl::convolution_forward::primitive_desc fwd_pd;
+        dnnl::convolution_forward fwd;
+        memory src, weights, bias, dst;  // dst: this layer's activation
+        // training only
+        dnnl::convolution_backward_data bwd_data;
+        memory bwd_data_weights, diff_src;  // diff_src aliases the previous layer's diff_dst
+        dnnl::convolution_backward_weights bwd_weights;
+        dnnl::convolution_backward_weights::primitive_desc bwd_weights_pd;
+        memory bwd_src;  // the source in the weight gradient's layout (often = src)
+        memory diff_dst, diff_weights, diff_bias;
+        // deterministic mode: one image at a time, single-threaded, fixed-order sum
+        dnnl::convolution_backward_weights bwd_weights_one;
+        memory::desc src_one, diff_dst_one;
+        memory::desc diff_weights_one, scratchpad_one;
+    };
+    int batch = 0, height = 0, width = 0;
+    bool training = false;
+    memory user_input, user_output, user_grad_output;
+    std::vector<Step> steps;
+    int weights_version = -1;
+};
+
+struct ParameterNetwork::Impl {
+    dnnl::engine engine{dnnl::engine::kind::cpu, 0};
+    dnnl::stream stream{engine};
+    std::vector<Layer> layers;
+    std::map<std::tuple<int, int, int, bool>, Plan> plans;
+    Plan* last_training = nullptr;
+    int version = 0;  // bumped by every Adam step: reorders of master weights are cached
+    int adam_t = 0;
+    int logical_inputs = 0;
+
+    Plan& plan_for(int batch, int height, int width, bool training);
+    memory::desc first_layer_source(int batch, int height, int width);
+    void upload_weights(Plan& plan);
+    void reorder(memory from, memory to) { dnnl::reorder(from, to).execute(stream, from, to); }
+};
+
+ParameterNetwork::ParameterNetwork(int inputs, int outputs, int hidden_layers, int width,
+                                   std::uint64_t seed)
+    : impl_(std::make_unique<Impl>()) {
+    if (inputs < 1 || outputs < 1 || hidden_layers < 0 || width < 1)
+        throw std::invalid_argument("parameter network: bad shape");
+    SplitMix64 rng(seed);
+    impl_->logical_inputs = inputs;
+    for (int l = 0; l <= hidden_layers; ++l) {
+        Layer layer;
+        // oneDNN's fast weight-gradient kernels want the input channels in blocks of 16; the
+        // padding channels are fed zeros, so their weights get zero gradients and stay 0.
+        layer.in = l == 0 ? (inputs + 15) / 16 * 16 : width;
+        const int real_in = l == 0 ? inputs : width;
+        layer.out = l == hidden_layers ? outputs : width;
+        const size_t n = size_t(layer.in) * layer.out * 9;
+        // Glorot-uniform with Keras' fan sizes for a 3x3 kernel (OIHW order).
+        const double limit = std::sqrt(6.0 / (9.0 * (real_in + layer.out)));
+        layer.weights.assign(n, 0.0f);
+        for (int o = 0; o < layer.out; ++o)
+            for (int i = 0; i < real_in; ++i)
+                for (int k = 0; k < 9; ++k)
+                    layer.weights[(size_t(o) * layer.in + i) * 9 + k] =
+                        float((2.0 * rng.uniform() - 1.0) * limit);
+        layer.bias.assign(size_t(layer.out), 0.0f);
+        layer.grad_weights.assign(n, 0.0f);
+        layer.grad_bias.assign(size_t(layer.out), 0.0f);
+        layer.adam_weights = Adam(n);
+        layer.adam_bias = Adam(size_t(layer.out));
+        impl_->layers.push_back(std::move(layer));
+    }
+}
+
+ParameterNetwork::~ParameterNetwork() = default;
+
+int ParameterNetwork::inputs() const { return impl_->logical_inputs; }
+int ParameterNetwork::padded_inputs() const { return impl_->layers.front().in; }
+int ParameterNetwork::outputs() const { return impl_->layers.back().out; }
+
+long long ParameterNetwork::parameter_count() const {
+    long long n = 0;
+    for (const Layer& l : impl_->layers) n += (long long)(l.weights.size() + l.bias.size());
+    const Layer& first = impl_->layers.front();
+    return n - 9LL * first.out * (first.in - impl_->logical_inputs);
+}
+
+double ParameterNetwork::macs_per_pixel() const {
+    double m = 0;
+    for (const Layer& l : impl_->layers) m += 9.0 * l.in * l.out;
+    const Layer& first = impl_->layers.front();
+    return m - 9.0 * first.out * (first.in - impl_->logical_inputs);
+}
+
+std::vector<float> ParameterNetwork::parameters() const {
+    std::vector<float> p;
+    for (const Layer& l : impl_->layers) {
+        p.insert(p.end(), l.weights.begin(), l.weights.end());
+        p.insert(p.end(), l.bias.begin(), l.bias.end());
+    }
+    return p;
+}
+
+std::vector<float> ParameterNetwork::gradients() const {
+    std::vector<float> g;
+    for (const Layer& l : impl_->layers) {
+        g.insert(g.end(), l.grad_weights.begin(), l.grad_weights.end());
+        g.insert(g.end(), l.grad_bias.begin(), l.grad_bias.end());
+    }
+    return g;
+}
+
+void ParameterNetwork::set_parameters(const std::vector<float>& values) {
+    size_t total = 0;
+    for (const Layer& l : impl_->layers) total += l.weights.size() + l.bias.size();
+    if (values.size() != total)
+        throw std::invalid_argument("parameter network: set_parameters got " +
+                                    std::to_string(values.size()) + " values, needs " +
+                                    std::to_string(total));
+    auto it = values.begin();
+    for (Layer& l : impl_->layers) {
+        std::copy(it, it + std::ptrdiff_t(l.weights.size()), l.weights.begin());
+        it += std::ptrdiff_t(l.weights.size());
+        std::copy(it, it + std::ptrdiff_t(l.bias.size()), l.bias.begin());
+        it += std::ptrdiff_t(l.bias.size());
+    }
+    ++impl_->version;
+}
+
+// oneDNN has only a reference weight gradient for a plain NCHW input with few channels
+// (our 13), hundreds of times slower than its JIT kernels; a blocked input layout gets the
+// JIT kernels, and the following layers inherit its blocking. Returns the first layout
+// whose forward and weight gradient both have JIT kernels.
+memory::desc ParameterNetwork::Impl::first_layer_source(int batch, int height, int width) {
+    using namespace dnnl;
+    const Layer& layer = layers[0];
+    const memory::dims dims = {batch, layer.in, height, width}, strides = {1, 1}, pad = {1, 1};
+    const memory::desc weights_any(layer.weight_dims(), dt::f32, tag::any);
+    const memory::desc bias_desc({layer.out}, dt::f32, tag::a);
+    const memory::desc dst_any({batch, layer.out, height, width}, dt::f32, tag::any);
+    // Widths that are not a multiple of 16 only get JIT kernels in 8-channel blocks.
+    const bool wide = layer.out % 16 == 0;
+    for (tag t : {wide ? tag::nChw16c : tag::nChw8c, wide ? tag::nChw8c : tag::nChw16c}) {
+        const memory::desc src(dims, dt::f32, t);
+        try {
+            auto fwd = convolution_forward::primitive_desc(
+                convolution_forward::desc(prop_kind::forward_training,
+                                          algorithm::convolution_direct, src, weights_any,
+                                          bias_desc, dst_any, strides, pad, pad),
+                engine);
+            auto bwd = convolution_backward_weights::primitive_desc(
+                convolution_backward_weights::desc(algorithm::convolution_direct, src, weights_any,
+                                                   bias_desc, fwd.dst_desc(), strides, pad, pad),
+                engine, fwd);
+            auto is_reference = [](const char* impl) {
+                return std::string(impl).rfind("ref", 0) == 0;
+            };
+            if (!is_reference(fwd.impl_info_str()) && !is_reference(bwd.impl_info_str()) &&
+                bwd.src_desc() == src)
+                return src;
+        } catch (const dnnl::error&) {
+            // this layout is not available on this CPU; try the next
+        }
+    }
+    return memory::desc(dims, dt::f32, tag::nchw);
+}
+
+Plan& ParameterNetwork::Impl::plan_for(int batch, int height, int width, bool training) {
+    const auto key = std::make_tuple(batch, height, width, training);
+    auto found = plans.find(key);
+    if (found != plans.end()) return found->second;
+
+    using namespace dnnl;
+    Plan plan;
+    plan.batch = batch, plan.height = height, plan.width = width, plan.training = training;
+    const memory::dims strides = {1, 1}, padding = {1, 1};
+    const prop_kind kind = training ? prop_kind::forward_training : prop_kind::forward_inference;
+    const memory::desc user_desc({batch, layers[0].in, height, width}, dt::f32, tag::nchw);
+    plan.user_input = memory(user_desc, engine, DNNL_MEMORY_NONE);
+    // The blocked layout also keeps oneDNN off its GEMM convolution, whose reduction order
+    // depends on the thread count.
+    memory::desc src_desc = first_layer_source(batch, height, width);
+
+    for (size_t l = 0; l < layers.size(); ++l) {
+        const Layer& layer = layers[l];
+        const bool hidden = l + 1 < layers.size();
+        const memory::dims dst_dims = {batch, layer.out, height, width};
+        memory::desc weights_any(layer.weight_dims(), dt::f32, tag::any);
+        memory::desc bias_desc({layer.out}, dt::f32, tag::a);
+        memory::desc dst_any(dst_dims, dt::f32, tag::any);
+        primitive_attr attr;
+        if (hidden) {
+            post_ops ops;
+            ops.append_eltwise(1.0f, algorithm::eltwise_relu, 0.0f, 0.0f);
+            attr.set_post_ops(ops);
+        }
+        Plan::Step s;
+        s.fwd_pd = convolution_forward::primitive_desc(
+            convolution_forward::desc(kind, algorithm::convolution_direct, src_desc, weights_any,
+                                      bias_desc, dst_any, strides, padding, padding),
+            attr, engine);
+        s.fwd = convolution_forward(s.fwd_pd);
+        s.src = l == 0 ? (s.fwd_pd.src_desc() == user_desc ? plan.user_input
+                                                           : memory(s.fwd_pd.src_desc(), engine))
+                       : plan.steps[l - 1].dst;
+        s.weights = memory(s.fwd_pd.weights_desc(), engine);
+        s.bias = memory(bias_desc, engine);
+        s.dst = memory(s.fwd_pd.dst_desc(), engine);
+
+        if (training) {
+            const memory::desc dst_desc = s.fwd_pd.dst_desc();
+            s.diff_dst = memory(dst_desc, engine);
+            if (l > 0) {
+                auto bd_pd = convolution_backward_data::primitive_desc(
+                    convolution_backward_data::desc(algorithm::convolution_direct,
+                                                    s.fwd_pd.src_desc(), weights_any, dst_desc,
+                                                    strides, padding, padding),
+                    engine, s.fwd_pd);
+                if (bd_pd.diff_src_desc() != plan.steps[l - 1].dst.get_desc())
+                    throw std::runtime_error("parameter network: backward-data layout mismatch");
+                s.bwd_data = convolution_backward_data(bd_pd);
+                s.bwd_data_weights = memory(bd_pd.weights_desc(), engine);
+                s.diff_src = plan.steps[l - 1].diff_dst;
+            }
+            // The weight gradient may want its source in another layout than the forward
+            // (the first layer's plain NCHW input has only a reference implementation).
+            const memory::dims src_dims = {batch, layer.in, height, width};
+            s.bwd_weights_pd = convolution_backward_weights::primitive_desc(
+                convolution_backward_weights::desc(
+                    algorithm::convolution_direct, memory::desc(src_dims, dt::f32, tag::any),
+                    weights_any, bias_desc, dst_desc, strides, padding, padding),
+                engine, s.fwd_pd);
+            s.bwd_weights = convolution_backward_weights(s.bwd_weights_pd);
+            const memory::desc src_used = s.bwd_weights_pd.src_desc();
+            s.bwd_src = src_used == s.src.get_desc() ? s.src : memory(src_used, engine);
+            s.diff_weights = memory(s.bwd_weights_pd.diff_weights_desc(), engine);
+            s.diff_bias = memory(bias_desc, engine);
+
+            // Deterministic variant: planned for one thread (oneDNN fixes its work split, and
+            // its barriers, when the primitive is created), run one image per OpenMP thread,
+            // so each image's gradient is computed the same way on any machine.
+            const memory::dims one_src = {1, layer.in, height, width};
+            const memory::dims one_dst = {1, layer.out, height, width};
+            s.src_one = memory::desc(one_src, dt::f32, layout_tag(src_used, src_dims));
+            s.diff_dst_one = memory::desc(one_dst, dt::f32, layout_tag(dst_desc, dst_dims));
+            {
+                const ThreadCountScope one_thread(1);
+                auto one_fwd = convolution_forward::primitive_desc(
+                    convolution_forward::desc(prop_kind::forward_training,
+                                              algorithm::convolution_direct, s.src_one, weights_any,
+                                              bias_desc, s.diff_dst_one, strides, padding, padding),
+                    attr, engine);
+                // oneDNN's library-managed scratchpad is shared by concurrent executions;
+                // each thread brings its own.
+                primitive_attr own_scratchpad;
+                own_scratchpad.set_scratchpad_mode(scratchpad_mode::user);
+                auto one_pd = convolution_backward_weights::primitive_desc(
+                    convolution_backward_weights::desc(algorithm::convolution_direct, s.src_one,
+                                                       weights_any, bias_desc, s.diff_dst_one,
+                                                       strides, padding, padding),
+                    own_scratchpad, engine, one_fwd);
+                s.bwd_weights_one = convolution_backward_weights(one_pd);
+                s.diff_weights_one = one_pd.diff_weights_desc();
+                s.scratchpad_one = one_pd.scratchpad_desc();
+            }
+        }
+        src_desc = s.fwd_pd.dst_desc();
+        plan.steps.push_back(std::move(s));
+    }
+    const memory::desc out_desc({batch, layers.back().out, height, width}, dt::f32, tag::nchw);
+    plan.user_output = memory(out_desc, engine);
+    if (training) plan.user_grad_output = memory(out_desc, engine, DNNL_MEMORY_NONE);
+    return plans.emplace(key, std::move(plan)).first->second;
+}
+
+void ParameterNetwork::Impl::upload_weights(Plan& plan) {
+    if (plan.weights_version == version) return;
+    for (size_t l = 0; l < layers.size(); ++l) {
+        Layer& layer = layers[l];
+        Plan::Step& s = plan.steps[l];
+        memory master({layer.weight_dims(), dt::f32, tag::oihw}, engine, layer.weights.data());
+        reorder(master, s.weights);
+        std::copy(layer.bias.begin(), layer.bias.end(),
+                  static_cast<float*>(s.bias.get_data_handle()));
+        if (plan.training && l > 0) reorder(master, s.bwd_data_weights);
+    }
+    plan.weights_version = version;
+}
+
+const float* ParameterNetwork::forward(const float* input, int batch, int height, int width,
+                                       bool for_training) {
+    Impl& m = *impl_;
+    Plan& plan = m.plan_for(batch, height, width, for_training);
+    m.upload_weights(plan);
+    plan.user_input.set_data_handle(const_cast<float*>(input));
+    if (plan.steps[0].src != plan.user_input) m.reorder(plan.user_input, plan.steps[0].src);
+    for (Plan::Step& s : plan.steps) {
+        s.fwd.execute(m.stream, {{DNNL_ARG_SRC, s.src},
+                                 {DNNL_ARG_WEIGHTS, s.weights},
+                                 {DNNL_ARG_BIAS, s.bias},
+                                 {DNNL_ARG_DST, s.dst}});
+    }
+    m.reorder(plan.steps.back().dst, plan.user_output);
+    m.stream.wait();
+    if (for_training) m.last_training = &plan;
+    return static_cast<const float*>(plan.user_output.get_data_handle());
+}
+
+void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
+    Impl& m = *impl_;
+    if (!m.last_training) throw std::logic_error("parameter network: backward before forward");
+    Plan& plan = *m.last_training;
+    plan.user_grad_output.set_data_handle(const_cast<float*>(grad_output));
+    m.reorder(plan.user_grad_output, plan.steps.back().diff_dst);
+
+    for (size_t l = m.layers.size(); l-- > 0;) {
+        Plan::Step& s = plan.steps[l];
+        Layer& layer = m.layers[l];
+        if (l + 1 < m.layers.size())  // through this layer's ReLU
+            relu_backward(static_cast<float*>(s.diff_dst.get_data_handle()),
+                          static_cast<const float*>(s.dst.get_data_handle()),
+                          s.dst.get_desc().get_size() / sizeof(float));
+        memory master_grad({layer.weight_dims(), dt::f32, tag::oihw}, m.engine,
+                           layer.grad_weights.data());
+        if (s.bwd_src != s.src) m.reorder(s.src, s.bwd_src);
+        if (!deterministic) {
+            s.bwd_weights.execute(m.stream, {{DNNL_ARG_SRC, s.bwd_src},
+                                             {DNNL_ARG_DIFF_DST, s.diff_dst},
+                                             {DNNL_ARG_DIFF_WEIGHTS, s.diff_weights},
+                                             {DNNL_ARG_DIFF_BIAS, s.diff_bias}});
+            m.reorder(s.diff_weights, master_grad);
+            const float* db = static_cast<const float*>(s.diff_bias.get_data_handle());
+            std::copy(db, db + layer.out, layer.grad_bias.begin());
+        } else {
+            // Per-image gradients in parallel, each single-threaded, then summed in image order.
+            const int batch = plan.batch;
+            const size_t blocked_bytes = s.diff_weights_one.get_size();
+            const size_t stride =
+                (blocked_bytes + sizeof(float) - 1) / sizeof(float) + size_t(layer.out);
+            std::vector<float> per_image(size_t(batch) * stride);
+            const size_t src_bytes = s.bwd_src.get_desc().get_size() / size_t(batch);
+            const size_t dst_bytes = s.diff_dst.get_desc().get_size() / size_t(batch);
+            char* src_base = static_cast<char*>(s.bwd_src.get_data_handle());
+            char* dst_base = static_cast<char*>(s.diff_dst.get_data_handle());
+            const memory::desc bias_desc({layer.out}, dt::f32, tag::a);
+#pragma omp parallel
+            {
+                dnnl::stream stream(m.engine);
+                memory scratchpad(s.scratchpad_one, m.engine);
+#pragma omp for schedule(static)
+                for (int n = 0; n < batch; ++n) {
+                    float* out = per_image.data() + size_t(n) * stride;
+                    s.bwd_weights_one.execute(
+                        stream,
+                        {{DNNL_ARG_SRC, memory(s.src_one, m.engine, src_base + n * src_bytes)},
+                         {DNNL_ARG_DIFF_DST,
+                          memory(s.diff_dst_one, m.engine, dst_base + n * dst_bytes)},
+                         {DNNL_ARG_DIFF_WEIGHTS, memory(s.diff_weights_one, m.engine, out)},
+                         {DNNL_ARG_DIFF_BIAS,
+                          memory(bias_desc, m.engine, out + stride - size_t(layer.out))},
+                         {DNNL_ARG_SCRATCHPAD, scratchpad}});
+                    stream.wait();
+                }
+            }
+            std::fill(layer.grad_weights.begin(), layer.grad_weights.end(), 0.0f);
+            std::fill(layer.grad_bias.begin(), layer.grad_bias.end(), 0.0f);
+            std::vector<float> plain(layer.grad_weights.size());
+            memory plain_memory({layer.weight_dims(), dt::f32, tag::oihw}, m.engine, plain.data());
+            for (int n = 0; n < batch; ++n) {
+                float* g = per_image.data() + size_t(n) * stride;
+                m.reorder(memory(s.diff_weights_one, m.engine, g), plain_memory);
+                m.stream.wait();
+                for (size_t i = 0; i < plain.size(); ++i) layer.grad_weights[i] += plain[i];
+                const float* bias = g + stride - size_t(layer.out);
+                for (int i = 0; i < layer.out; ++i) layer.grad_bias[size_t(i)] += bias[i];
+            }
+        }
+        if (l > 0) {
+            s.bwd_data.execute(m.stream, {{DNNL_ARG_DIFF_DST, s.diff_dst},
+                                          {DNNL_ARG_WEIGHTS, s.bwd_data_weights},
+                                          {DNNL_ARG_DIFF_SRC, s.diff_src}});
+        }
+    }
+    m.stream.wait();
+}
+
+void ParameterNetwork::adam_step(float learning_rate) {
+    Impl& m = *impl_;
+    ++m.adam_t;
+    for (Layer& l : m.layers) {
+        l.adam_weights.step(l.weights.data(), l.grad_weights.data(), learning_rate, m.adam_t);
+        l.adam_bias.step(l.bias.data(), l.grad_bias.data(), learning_rate, m.adam_t);
+    }
+    ++m.version;
+}
+
+}  // namespace sspc

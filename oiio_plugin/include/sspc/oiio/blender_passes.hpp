@@ -1,0 +1,82 @@
+// The passes of Blender multilayer EXR files: naming, the choice of each buffer, and loading.
+//
+// Blender (OPEN_EXR_MULTILAYER) names channels "<ViewLayer>.<Pass>.<R|G|B|A|X|Y|Z>", e.g.
+// "ViewLayer.Denoising Albedo.R"; the compositor's output is the layer "Composite".
+#pragma once
+
+#include <OpenImageIO/imagebuf.h>
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace sspc::oiio {
+
+/// The layer Blender's compositor writes its result to; not a view layer.
+inline constexpr std::string_view kCompositeLayer = "Composite";
+
+/// A channel name split Blender's way, from the right: "View.Layer.Combined.R" is layer
+/// "View.Layer", pass "Combined", channel "R". Missing parts are empty ("R": channel only).
+struct ChannelNameParts {
+    std::string layer;
+    std::string pass;
+    std::string channel;
+    /// "<layer>.<pass>" (or whichever part is non-empty): the name every channel of a pass shares.
+    std::string full_pass() const;
+};
+
+/// Splits an OIIO channel name into layer, pass and channel (see ChannelNameParts).
+ChannelNameParts split_channel_name(std::string_view channel_name);
+
+/// The view layers of `spec` in order of first appearance, "Composite" left out.
+/// Returns an empty list for a file without layered channel names.
+std::vector<std::string> view_layers(const OIIO::ImageSpec& spec);
+
+/// Every pass of `spec` ("ViewLayer.Combined", "Composite.Combined", ...) in order of first
+/// appearance; "" stands for unlayered channels such as plain "R", "G", "B".
+std::vector<std::string> pass_names(const OIIO::ImageSpec& spec);
+
+/// The channel indices of pass `full_pass` in `spec`, ordered R G B A, then X Y Z W, then the
+/// rest in file order. Returns an empty list when the file has no such pass.
+std::vector<int> pass_channels(const OIIO::ImageSpec& spec, std::string_view full_pass);
+
+/// What the user asked for; empty strings mean "by Blender's rules".
+struct PassRequest {
+    std::string noisy_pass;       ///< "Noisy Image", or a full name "Other.Combined"
+    std::string denoised_pass;    ///< e.g. "Composite.Combined"
+    std::string visibility_pass;  ///< e.g. "AO"; empty: no visibility feature
+    bool noisy = true;            ///< resolve the noisy pass (false: it comes from elsewhere)
+    bool denoised = true;         ///< resolve the denoised pass
+    bool albedo = true;           ///< look for "<VL>.Denoising Albedo" (required when true)
+    bool normal = true;           ///< look for "<VL>.Denoising Normal" (required when true)
+    bool depth = false;           ///< look for "<VL>.Denoising Depth" (required when true)
+};
+
+/// The full pass names chosen for one view layer of one file; empty when not used.
+struct ResolvedPasses {
+    std::string view_layer;
+    std::string noisy, denoised, albedo, normal, visibility, depth;
+};
+
+/// Chooses the passes of view layer `view_layer` in `spec` (read from `filename`):
+/// noisy = "<VL>.Noisy Image" when present, else "<VL>.Combined"; denoised = "<VL>.Combined"
+/// when "Noisy Image" is present, else "Composite.Combined"; features "<VL>.Denoising Albedo",
+/// "<VL>.Denoising Normal", "<VL>.Denoising Depth" and "<VL>.<visibility_pass>" as requested.
+/// A requested name is looked up as "<VL>.<name>" first, then as a full pass name.
+/// Returns false and sets `error` naming the file and the pass, e.g. "seed_a.exr: no pass
+/// 'ViewLayer.Denoising Albedo' (have: ViewLayer.Combined, ...)".
+bool resolve_passes(const OIIO::ImageSpec& spec, std::string_view filename,
+                    std::string_view view_layer, const PassRequest& request, ResolvedPasses& out,
+                    std::string& error);
+
+/// Reads pass `full_pass` of subimage 0 of `filename` as a float ImageBuf holding only that
+/// pass's channels (named by their suffixes "R", "G", "B", "A", ordered as pass_channels()),
+/// with the file's data window. Only the pass's channel range is read (OIIO ImageInput).
+/// On error returns a buffer whose has_error() is true, the message naming the file and pass.
+OIIO::ImageBuf load_pass(const std::string& filename, std::string_view full_pass);
+
+/// Reads subimage 0 of `filename` (any format OIIO reads) with all channels as float.
+/// On error returns a buffer whose has_error() is true, the message naming the file.
+OIIO::ImageBuf load_image(const std::string& filename);
+
+}  // namespace sspc::oiio

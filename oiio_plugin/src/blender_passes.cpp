@@ -1,0 +1,260 @@
+#include "sspc/oiio/blender_passes.hpp"
+
+#include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <memory>
+
+namespace sspc::oiio {
+
+namespace {
+
+// Position of a channel suffix in the order passes are handed out.
+int canonical_rank(std::string_view suffix) {
+    static const std::string_view kOrder[] = {"R", "G", "B", "A", "X", "Y", "Z", "W"};
+    for (size_t i = 0; i < std::size(kOrder); ++i)
+        if (suffix == kOrder[i]) return int(i);
+    return int(std::size(kOrder));
+}
+
+bool has_pass(const OIIO::ImageSpec& spec, std::string_view full_pass) {
+    return !pass_channels(spec, full_pass).empty();
+}
+
+std::string join_passes(const OIIO::ImageSpec& spec) {
+    std::string s;
+    for (const std::string& p : pass_names(spec))
+        s += (s.empty() ? "" : ", ") + (p.empty() ? "(unlayered)" : p);
+    return s.empty() ? "no channels" : s;
+}
+
+std::string in_layer(std::string_view layer, std::string_view pass) {
+    return std::string(layer) + "." + std::string(pass);
+}
+
+std::string missing_pass(std::string_view filename, std::string_view pass,
+                         const OIIO::ImageSpec& spec, std::string_view hint = {}) {
+    return std::string(filename) + ": no pass '" + std::string(pass) + "'" +
+           (hint.empty() ? "" : " for " + std::string(hint)) + " (have: " + join_passes(spec) + ")";
+}
+
+// A user-given pass name: "<VL>.<name>" when the file has it, else the name as a full pass.
+bool lookup_requested(const OIIO::ImageSpec& spec, std::string_view filename,
+                      std::string_view layer, const std::string& name, const char* option,
+                      std::string& out, std::string& error) {
+    const std::string relative = in_layer(layer, name);
+    if (has_pass(spec, relative)) {
+        out = relative;
+        return true;
+    }
+    if (has_pass(spec, name)) {
+        out = name;
+        return true;
+    }
+    error = std::string(filename) + ": no pass '" + relative + "' or '" + name + "' for " + option +
+            " (have: " + join_passes(spec) + ")";
+    return false;
+}
+
+}  // namespace
+
+std::string ChannelNameParts::full_pass() const {
+    if (layer.empty()) return pass;
+    if (pass.empty()) return layer;
+    return layer + "." + pass;
+}
+
+ChannelNameParts split_channel_name(std::string_view name) {
+    ChannelNameParts parts;
+    const size_t last = name.rfind('.');
+    if (last == std::string_view::npos) {
+        parts.channel = std::string(name);
+        return parts;
+    }
+    parts.channel = std::string(name.substr(last + 1));
+    const std::string_view rest = name.substr(0, last);
+    const size_t second = rest.rfind('.');
+    if (second == std::string_view::npos) {
+        parts.pass = std::string(rest);
+    } else {
+        parts.layer = std::string(rest.substr(0, second));
+        parts.pass = std::string(rest.substr(second + 1));
+    }
+    return parts;
+}
+
+std::vector<std::string> view_layers(const OIIO::ImageSpec& spec) {
+    std::vector<std::string> layers;
+    for (const std::string& channel : spec.channelnames) {
+        const ChannelNameParts parts = split_channel_name(channel);
+        if (parts.layer.empty() || parts.layer == kCompositeLayer) continue;
+        if (std::find(layers.begin(), layers.end(), parts.layer) == layers.end())
+            layers.push_back(parts.layer);
+    }
+    return layers;
+}
+
+std::vector<std::string> pass_names(const OIIO::ImageSpec& spec) {
+    std::vector<std::string> passes;
+    for (const std::string& channel : spec.channelnames) {
+        const std::string pass = split_channel_name(channel).full_pass();
+        if (std::find(passes.begin(), passes.end(), pass) == passes.end()) passes.push_back(pass);
+    }
+    return passes;
+}
+
+std::vector<int> pass_channels(const OIIO::ImageSpec& spec, std::string_view full_pass) {
+    std::vector<int> channels;
+    for (int i = 0; i < spec.nchannels; ++i)
+        if (split_channel_name(spec.channelnames[size_t(i)]).full_pass() == full_pass)
+            channels.push_back(i);
+    std::stable_sort(channels.begin(), channels.end(), [&](int l, int r) {
+        return canonical_rank(split_channel_name(spec.channelnames[size_t(l)]).channel) <
+               canonical_rank(split_channel_name(spec.channelnames[size_t(r)]).channel);
+    });
+    return channels;
+}
+
+bool resolve_passes(const OIIO::ImageSpec& spec, std::string_view filename,
+                    std::string_view view_layer, const PassRequest& request, ResolvedPasses& out,
+                    std::string& error) {
+    const std::vector<std::string> layers = view_layers(spec);
+    if (std::find(layers.begin(), layers.end(), view_layer) == layers.end()) {
+        std::string have;
+        for (const std::string& l : layers) have += (have.empty() ? "" : ", ") + l;
+        error = std::string(filename) + ": no view layer '" + std::string(view_layer) +
+                "' (have: " + (have.empty() ? "none; not a Blender multilayer file" : have) + ")";
+        return false;
+    }
+    ResolvedPasses r;
+    r.view_layer = std::string(view_layer);
+    const std::string noisy_image = in_layer(view_layer, "Noisy Image");
+    const std::string combined = in_layer(view_layer, "Combined");
+    const bool denoised_by_cycles = has_pass(spec, noisy_image);
+
+    if (request.noisy) {
+        if (!request.noisy_pass.empty()) {
+            if (!lookup_requested(spec, filename, view_layer, request.noisy_pass, "--noisy-pass",
+                                  r.noisy, error))
+                return false;
+        } else {
+            r.noisy = denoised_by_cycles ? noisy_image : combined;
+            if (!has_pass(spec, r.noisy)) {
+                error = missing_pass(filename, r.noisy, spec, "the noisy image");
+                return false;
+            }
+        }
+    }
+    if (request.denoised) {
+        if (!request.denoised_pass.empty()) {
+            if (!lookup_requested(spec, filename, view_layer, request.denoised_pass,
+                                  "--denoised-pass", r.denoised, error))
+                return false;
+        } else {
+            r.denoised = denoised_by_cycles ? combined : in_layer(kCompositeLayer, "Combined");
+            if (!has_pass(spec, r.denoised)) {
+                error = missing_pass(filename, r.denoised, spec,
+                                     denoised_by_cycles
+                                         ? "the denoised image"
+                                         : "the denoised image, as there is no '" + noisy_image +
+                                               "'; name one with --denoised-pass");
+                return false;
+            }
+        }
+    }
+    struct Feature {
+        bool wanted;
+        std::string name;
+        std::string* out;
+    };
+    const Feature features[] = {
+        {request.albedo, in_layer(view_layer, "Denoising Albedo"), &r.albedo},
+        {request.normal, in_layer(view_layer, "Denoising Normal"), &r.normal},
+        {request.depth, in_layer(view_layer, "Denoising Depth"), &r.depth}};
+    for (const Feature& f : features) {
+        if (!f.wanted) continue;
+        if (!has_pass(spec, f.name)) {
+            error = missing_pass(filename, f.name, spec);
+            return false;
+        }
+        *f.out = f.name;
+    }
+    if (!request.visibility_pass.empty() &&
+        !lookup_requested(spec, filename, view_layer, request.visibility_pass, "--visibility-pass",
+                          r.visibility, error))
+        return false;
+    out = std::move(r);
+    return true;
+}
+
+OIIO::ImageBuf load_pass(const std::string& filename, std::string_view full_pass) {
+    OIIO::ImageBuf result;
+    auto fail = [&](const std::string& why) {
+        result.errorfmt("{}: cannot read pass '{}': {}", filename, full_pass, why);
+        return std::move(result);
+    };
+    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(filename);
+    if (!in) return fail(OIIO::geterror());
+    const OIIO::ImageSpec spec = in->spec();
+    if (spec.deep) return fail("deep images are not supported");
+    const std::vector<int> channels = pass_channels(spec, full_pass);
+    if (channels.empty()) {
+        result.errorfmt("{}: no pass '{}' (have: {})", filename, full_pass, join_passes(spec));
+        return result;
+    }
+    const auto [lo, hi] = std::minmax_element(channels.begin(), channels.end());
+    const int chbegin = *lo, chend = *hi + 1;
+
+    OIIO::ImageSpec range_spec(spec.width, spec.height, chend - chbegin, OIIO::TypeFloat);
+    range_spec.x = spec.x;
+    range_spec.y = spec.y;
+    range_spec.z = spec.z;
+    range_spec.depth = spec.depth;
+    range_spec.full_x = spec.full_x;
+    range_spec.full_y = spec.full_y;
+    range_spec.full_width = spec.full_width;
+    range_spec.full_height = spec.full_height;
+    range_spec.channelnames.assign(spec.channelnames.begin() + chbegin,
+                                   spec.channelnames.begin() + chend);
+    OIIO::ImageBuf range(range_spec);
+    if (!in->read_image(0, 0, chbegin, chend, OIIO::TypeFloat, range.localpixels())) {
+        std::string why = in->geterror();
+        return fail(why.empty() ? "read failed" : why);
+    }
+    std::vector<int> order;
+    std::vector<std::string> names;
+    for (int c : channels) {
+        order.push_back(c - chbegin);
+        names.push_back(split_channel_name(spec.channelnames[size_t(c)]).channel);
+    }
+    if (!OIIO::ImageBufAlgo::channels(result, range, int(order.size()), order, {}, names))
+        return fail(result.geterror());
+    OIIO::ImageSpec& out_spec = result.specmod();
+    out_spec.alpha_channel = -1;
+    out_spec.z_channel = -1;
+    for (int c = 0; c < out_spec.nchannels; ++c) {
+        if (out_spec.channelnames[size_t(c)] == "A") out_spec.alpha_channel = c;
+        if (out_spec.channelnames[size_t(c)] == "Z" && out_spec.nchannels == 1)
+            out_spec.z_channel = c;
+    }
+    return result;
+}
+
+OIIO::ImageBuf load_image(const std::string& filename) {
+    OIIO::ImageBuf buf(filename);
+    if (!buf.read(0, 0, true, OIIO::TypeFloat)) {
+        std::string why = buf.geterror();
+        OIIO::ImageBuf failed;
+        failed.errorfmt("{}: cannot read: {}", filename, why.empty() ? "read failed" : why);
+        return failed;
+    }
+    if (buf.deep()) {
+        OIIO::ImageBuf failed;
+        failed.errorfmt("{}: deep images are not supported", filename);
+        return failed;
+    }
+    return buf;
+}
+
+}  // namespace sspc::oiio

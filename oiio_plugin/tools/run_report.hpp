@@ -1,0 +1,19 @@
+// The --report JSON file: the engine's report of each view layer plus where its inputs came
+// from and the metrics.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "layer_outcome.hpp"
+
+namespace sspc::cli {
+
+/// {"sspc_version": ..., "output": ..., "view_layers": [L, ...]} where each L is the engine's
+/// Report::to_json() object with "view_layer", "inputs" and (with --reference) "metrics" added.
+std::string run_report_json(const std::string& output, const std::vector<LayerOutcome>& layers);
+
+/// Writes `text` to `path`. Returns false with `error` naming the file on failure.
+bool write_text_file(const std::string& path, const std::string& text, std::string& error);
+
+}  // namespace sspc::cli

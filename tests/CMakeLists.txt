@@ -1,0 +1,20 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# The engine's unit tests (no file I/O).
+add_executable(sspc_core_tests
+    test_combination.cpp
+    test_correct.cpp
+    test_metrics.cpp
+    test_parameter_network.cpp
+    test_patch_grid.cpp
+)
+target_link_libraries(sspc_core_tests PRIVATE sspc::core GTest::gtest_main)
+gtest_discover_tests(sspc_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core TIMEOUT 300)
+
+# The OpenImageIO operator and the sspc command, and the end-to-end tests that read real
+# renders through it (only when oiio_plugin was built).
+if(TARGET sspc_cli)
+    add_subdirectory(oiio_plugin)
+    add_subdirectory(end_to_end)
+endif()

@@ -1,0 +1,17 @@
+# Tests of oiio_plugin: Blender pass resolution, the post_correct operator and the sspc command.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(sspc_oiio_tests
+    test_blender_passes.cpp
+    test_post_correct.cpp
+    test_sspc_command.cpp
+    test_support.cpp
+)
+target_link_libraries(sspc_oiio_tests PRIVATE sspc::oiio GTest::gtest_main)
+target_compile_definitions(sspc_oiio_tests PRIVATE
+    SSPC_CLI_PATH="$<TARGET_FILE:sspc_cli>"
+    SSPC_EXAMPLE_DATA="${CMAKE_CURRENT_SOURCE_DIR}/../../examples/data"
+    $<$<BOOL:$<TARGET_PROPERTY:sspc_cli,SSPC_HAVE_OCIO>>:SSPC_HAVE_OCIO=1>)
+add_dependencies(sspc_oiio_tests sspc_cli)
+gtest_discover_tests(sspc_oiio_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS oiio TIMEOUT 300)

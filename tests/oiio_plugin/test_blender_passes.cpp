@@ -1,0 +1,148 @@
+// Blender multilayer pass naming and the choice of noisy/denoised/feature passes (issue 3).
+#include "sspc/oiio/blender_passes.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "test_support.hpp"
+
+namespace {
+
+using sspc::oiio::PassRequest;
+using sspc::oiio::ResolvedPasses;
+
+// A spec whose channels are `pass`.R/G/B(/A) etc. for each listed pass.
+OIIO::ImageSpec spec_with(const std::vector<std::pair<std::string, std::string>>& passes) {
+    std::vector<std::string> names;
+    for (const auto& [pass, channels] : passes)
+        for (char c : channels) names.push_back(pass + "." + c);
+    OIIO::ImageSpec spec(8, 8, int(names.size()), OIIO::TypeFloat);
+    spec.channelnames = names;
+    return spec;
+}
+
+OIIO::ImageSpec blender_spec(bool cycles_denoised) {
+    std::vector<std::pair<std::string, std::string>> passes = {
+        {"Composite.Combined", "RGBA"},        {"ViewLayer.Combined", "RGBA"},
+        {"ViewLayer.Denoising Albedo", "RGB"}, {"ViewLayer.Denoising Normal", "XYZ"},
+        {"ViewLayer.Denoising Depth", "Z"},    {"ViewLayer.AO", "RGB"}};
+    if (cycles_denoised) passes.push_back({"ViewLayer.Noisy Image", "RGBA"});
+    return spec_with(passes);
+}
+
+TEST(BlenderPasses, ChannelNamesSplitFromTheRightSoLayerNamesMayHoldDots) {
+    const auto parts = sspc::oiio::split_channel_name("My.Layer.Denoising Albedo.R");
+    EXPECT_EQ(parts.layer, "My.Layer");
+    EXPECT_EQ(parts.pass, "Denoising Albedo");
+    EXPECT_EQ(parts.channel, "R");
+    EXPECT_EQ(parts.full_pass(), "My.Layer.Denoising Albedo");
+    EXPECT_EQ(sspc::oiio::split_channel_name("R").full_pass(), "");
+}
+
+TEST(BlenderPasses, ViewLayersAreListedInFileOrderWithoutComposite) {
+    OIIO::ImageSpec spec = spec_with({{"Composite.Combined", "RGBA"},
+                                      {"Front.Combined", "RGBA"},
+                                      {"Back.Combined", "RGBA"},
+                                      {"Front.AO", "RGB"}});
+    EXPECT_EQ(sspc::oiio::view_layers(spec), (std::vector<std::string>{"Front", "Back"}));
+    EXPECT_TRUE(sspc::oiio::view_layers(spec_with({{"", "RGBA"}})).empty());
+}
+
+TEST(BlenderPasses, PassChannelsComeInRgbaOrderWhateverTheFileOrder) {
+    const OIIO::ImageSpec spec = spec_with({{"VL.Combined", "ABGR"}, {"VL.Normal", "ZYX"}});
+    const std::vector<int> rgba = sspc::oiio::pass_channels(spec, "VL.Combined");
+    EXPECT_EQ(rgba, (std::vector<int>{3, 2, 1, 0}));
+    EXPECT_EQ(sspc::oiio::pass_channels(spec, "VL.Normal"), (std::vector<int>{6, 5, 4}));
+    EXPECT_TRUE(sspc::oiio::pass_channels(spec, "VL.Missing").empty());
+}
+
+TEST(BlenderPasses, WithoutNoisyImageNoisyIsCombinedAndDenoisedIsComposite) {
+    ResolvedPasses r;
+    std::string error;
+    ASSERT_TRUE(sspc::oiio::resolve_passes(blender_spec(false), "a.exr", "ViewLayer", {}, r, error))
+        << error;
+    EXPECT_EQ(r.noisy, "ViewLayer.Combined");
+    EXPECT_EQ(r.denoised, "Composite.Combined");
+    EXPECT_EQ(r.albedo, "ViewLayer.Denoising Albedo");
+    EXPECT_EQ(r.normal, "ViewLayer.Denoising Normal");
+    EXPECT_EQ(r.depth, "");       // depth only with --use-depth
+    EXPECT_EQ(r.visibility, "");  // visibility only with --visibility-pass
+}
+
+TEST(BlenderPasses, WithNoisyImageNoisyIsNoisyImageAndDenoisedIsCombined) {
+    ResolvedPasses r;
+    std::string error;
+    ASSERT_TRUE(sspc::oiio::resolve_passes(blender_spec(true), "a.exr", "ViewLayer", {}, r, error))
+        << error;
+    EXPECT_EQ(r.noisy, "ViewLayer.Noisy Image");
+    EXPECT_EQ(r.denoised, "ViewLayer.Combined");
+}
+
+TEST(BlenderPasses, OverridesAreLookedUpInTheViewLayerThenAsFullNames) {
+    PassRequest request;
+    request.noisy_pass = "Combined";
+    request.denoised_pass = "Composite.Combined";
+    request.visibility_pass = "AO";
+    request.depth = true;
+    ResolvedPasses r;
+    std::string error;
+    ASSERT_TRUE(
+        sspc::oiio::resolve_passes(blender_spec(true), "a.exr", "ViewLayer", request, r, error))
+        << error;
+    EXPECT_EQ(r.noisy, "ViewLayer.Combined");
+    EXPECT_EQ(r.denoised, "Composite.Combined");
+    EXPECT_EQ(r.visibility, "ViewLayer.AO");
+    EXPECT_EQ(r.depth, "ViewLayer.Denoising Depth");
+}
+
+TEST(BlenderPasses, MissingAlbedoIsAnErrorNamingTheFileAndThePass) {
+    const OIIO::ImageSpec spec = spec_with({{"Composite.Combined", "RGBA"},
+                                            {"ViewLayer.Combined", "RGBA"},
+                                            {"ViewLayer.Denoising Normal", "XYZ"}});
+    ResolvedPasses r;
+    std::string error;
+    EXPECT_FALSE(sspc::oiio::resolve_passes(spec, "seed_a.exr", "ViewLayer", {}, r, error));
+    EXPECT_EQ(error,
+              "seed_a.exr: no pass 'ViewLayer.Denoising Albedo' (have: Composite.Combined, "
+              "ViewLayer.Combined, ViewLayer.Denoising Normal)");
+}
+
+TEST(BlenderPasses, UnknownViewLayerAndUnknownOverrideAreErrors) {
+    ResolvedPasses r;
+    std::string error;
+    EXPECT_FALSE(sspc::oiio::resolve_passes(blender_spec(false), "a.exr", "Nope", {}, r, error));
+    EXPECT_NE(error.find("a.exr: no view layer 'Nope' (have: ViewLayer)"), std::string::npos)
+        << error;
+    PassRequest request;
+    request.visibility_pass = "Shadow";
+    EXPECT_FALSE(
+        sspc::oiio::resolve_passes(blender_spec(false), "a.exr", "ViewLayer", request, r, error));
+    EXPECT_NE(error.find("no pass 'ViewLayer.Shadow'"), std::string::npos) << error;
+}
+
+TEST(BlenderPasses, LoadPassReadsOnlyThatPassAsFloatNamedBySuffix) {
+    const OIIO::ImageBuf normal = sspc::oiio::load_pass(sspc::test::example_file("example_A.exr"),
+                                                        "ViewLayer.Denoising Normal");
+    ASSERT_FALSE(normal.has_error()) << normal.geterror();
+    EXPECT_EQ(normal.nchannels(), 3);
+    EXPECT_EQ(normal.spec().channelnames, (std::vector<std::string>{"X", "Y", "Z"}));
+    EXPECT_EQ(normal.spec().format, OIIO::TypeFloat);
+    EXPECT_EQ(normal.spec().width, 128);
+    const OIIO::ImageBuf combined =
+        sspc::oiio::load_pass(sspc::test::example_file("example_A.exr"), "ViewLayer.Combined");
+    ASSERT_FALSE(combined.has_error()) << combined.geterror();
+    EXPECT_EQ(combined.spec().channelnames, (std::vector<std::string>{"R", "G", "B", "A"}));
+    EXPECT_EQ(combined.spec().alpha_channel, 3);
+}
+
+TEST(BlenderPasses, LoadPassOfAMissingPassNamesFileAndPass) {
+    const OIIO::ImageBuf buf =
+        sspc::oiio::load_pass(sspc::test::example_file("example_A.exr"), "ViewLayer.Noisy Image");
+    ASSERT_TRUE(buf.has_error());
+    EXPECT_NE(buf.geterror().find("example_A.exr: no pass 'ViewLayer.Noisy Image'"),
+              std::string::npos);
+}
+
+}  // namespace

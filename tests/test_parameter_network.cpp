@@ -1,0 +1,131 @@
+// The parameter network on oneDNN: its backward pass against finite differences, and the
+// deterministic weight gradient against thread counts.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "sspc/parameter_network.hpp"
+
+namespace sspc {
+namespace {
+
+struct Batch {
+    int n = 3, h = 7, w = 6;
+    std::vector<float> input, weights;  // weights: the linear loss L = sum(out * weights)
+};
+
+Batch make_batch(const ParameterNetwork& net, unsigned seed) {
+    Batch b;
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    b.input.assign(size_t(b.n) * net.padded_inputs() * b.h * b.w, 0.0f);
+    const size_t plane = size_t(b.h) * b.w;
+    for (int i = 0; i < b.n; ++i)
+        for (int c = 0; c < net.inputs(); ++c)
+            for (size_t p = 0; p < plane; ++p)
+                b.input[(size_t(i) * net.padded_inputs() + c) * plane + p] = u(rng);
+    b.weights.resize(size_t(b.n) * net.outputs() * plane);
+    for (float& v : b.weights) v = u(rng);
+    return b;
+}
+
+double linear_loss(ParameterNetwork& net, const Batch& b) {
+    const float* out = net.forward(b.input.data(), b.n, b.h, b.w, true);
+    double loss = 0;
+    for (size_t i = 0; i < b.weights.size(); ++i) loss += double(out[i]) * b.weights[i];
+    return loss;
+}
+
+TEST(ParameterNetwork, PaperShapeHasTheExpectedParameterCount) {
+    ParameterNetwork net(13, 15, 8, 16, 1);
+    // 13*16*9+16 + 7*(16*16*9+16) + 16*15*9+15
+    EXPECT_EQ(net.parameter_count(), 1888 + 7 * 2320 + 2175);
+    EXPECT_EQ(net.padded_inputs(), 16);
+}
+
+TEST(ParameterNetwork, BackwardMatchesFiniteDifferences) {
+    ParameterNetwork net(5, 4, 2, 8, 7);
+    const Batch b = make_batch(net, 3);
+    linear_loss(net, b);
+    net.backward(b.weights.data(), false);
+    const std::vector<float> analytic = net.gradients();
+    const std::vector<float> base = net.parameters();
+    ASSERT_EQ(analytic.size(), base.size());
+
+    auto difference_quotient = [&](size_t k, float h) {
+        auto p = base;
+        p[k] = base[k] + h;
+        net.set_parameters(p);
+        const double up = linear_loss(net, b);
+        p[k] = base[k] - h;
+        net.set_parameters(p);
+        const double down = linear_loss(net, b);
+        return (up - down) / (2.0 * double(h));
+    };
+    std::mt19937 rng(5);
+    int checked = 0, kinks = 0;
+    for (int trial = 0; trial < 400 && checked < 60; ++trial) {
+        const size_t k = rng() % base.size();
+        if (base[k] == 0.0f && analytic[k] == 0.0f) continue;  // a padding channel's weight
+        const double coarse = difference_quotient(k, 1e-3f), fine = difference_quotient(k, 5e-4f);
+        // A ReLU switching inside [p - h, p + h] makes the quotient depend on h: no
+        // derivative to compare there. Everywhere else the two step sizes agree.
+        if (std::abs(coarse - fine) > 2e-3 + 2e-3 * std::abs(fine)) {
+            ++kinks;
+            continue;
+        }
+        EXPECT_NEAR(analytic[k], fine, 4e-3 + 5e-3 * std::abs(fine)) << "parameter " << k;
+        ++checked;
+    }
+    EXPECT_GE(checked, 60);
+    EXPECT_LE(kinks, checked / 4) << "too many parameters sit on a ReLU corner to judge";
+    net.set_parameters(base);
+}
+
+TEST(ParameterNetwork, PaddingChannelsGetNoGradient) {
+    ParameterNetwork net(5, 4, 1, 8, 9);
+    const Batch b = make_batch(net, 4);
+    linear_loss(net, b);
+    net.backward(b.weights.data(), false);
+    const std::vector<float> g = net.gradients();
+    // First layer OIHW over 16 padded inputs: channels 5..15 are padding.
+    for (int o = 0; o < 8; ++o)
+        for (int i = 5; i < 16; ++i)
+            for (int k = 0; k < 9; ++k) ASSERT_EQ(g[(size_t(o) * 16 + i) * 9 + k], 0.0f);
+}
+
+TEST(ParameterNetwork, DeterministicGradientAgreesWithTheFastOne) {
+    ParameterNetwork net(6, 5, 3, 16, 11);
+    const Batch b = make_batch(net, 6);
+    linear_loss(net, b);
+    net.backward(b.weights.data(), false);
+    const auto fast = net.gradients();
+    net.backward(b.weights.data(), true);
+    const auto fixed = net.gradients();
+    double scale = 0;
+    for (float v : fast) scale = std::max(scale, double(std::abs(v)));
+    for (size_t i = 0; i < fast.size(); ++i) ASSERT_NEAR(fast[i], fixed[i], 1e-4 * scale) << i;
+}
+
+TEST(ParameterNetwork, DeterministicGradientIsTheSameForAnyThreadCount) {
+    const int saved = omp_get_max_threads();
+    std::vector<std::vector<float>> results;
+    for (int threads : {1, 2, 3}) {
+        omp_set_num_threads(threads);
+        ParameterNetwork net(6, 5, 3, 16, 13);
+        Batch b = make_batch(net, 8);
+        b.n = 3;
+        linear_loss(net, b);
+        net.backward(b.weights.data(), true);
+        results.push_back(net.gradients());
+    }
+    omp_set_num_threads(saved);
+    EXPECT_EQ(results[0], results[1]);
+    EXPECT_EQ(results[0], results[2]);
+}
+
+}  // namespace
+}  // namespace sspc
