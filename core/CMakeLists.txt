@@ -15,7 +15,8 @@ target_include_directories(sspc_core
     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)  # Highway re-includes combination.cpp by name
 target_compile_definitions(sspc_core
     PRIVATE SSPC_VERSION="${PROJECT_VERSION}"
-    # SSSE3 adds compile time and nothing over SSE4 on any CPU that runs Cycles.
-    PRIVATE HWY_DISABLED_TARGETS=HWY_SSSE3)
+    # SSSE3 adds compile time and nothing over SSE4 on any CPU that runs Cycles. Public, so
+    # that code testing every target sees the same target list as the engine.
+    PUBLIC HWY_DISABLED_TARGETS=HWY_SSSE3)
 target_link_libraries(sspc_core PUBLIC OpenMP::OpenMP_CXX PRIVATE hwy::hwy hwy::hwy_contrib DNNL::dnnl)
 target_compile_options(sspc_core PRIVATE -Wall -Wextra)

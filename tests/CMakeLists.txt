@@ -9,7 +9,7 @@ add_executable(sspc_core_tests
     test_parameter_network.cpp
     test_patch_grid.cpp
 )
-target_link_libraries(sspc_core_tests PRIVATE sspc::core GTest::gtest_main)
+target_link_libraries(sspc_core_tests PRIVATE sspc::core hwy::hwy GTest::gtest_main)
 gtest_discover_tests(sspc_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core TIMEOUT 300)
 
 # The OpenImageIO operator and the sspc command, and the end-to-end tests that read real

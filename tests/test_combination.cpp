@@ -1,8 +1,10 @@
 // The combination function: the oracle's analytic gradient against finite differences, and
 // the SIMD kernel against the oracle, for every setting and feature subset.
 #include <gtest/gtest.h>
+#include <hwy/targets.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <tuple>
 
@@ -12,6 +14,72 @@
 
 namespace sspc::testing {
 namespace {
+
+// Runs the SIMD forward kernel on a random w×h frame and compares every output with the
+// double-precision oracle.
+void expect_forward_matches_oracle(Setting setting, Features features, int w, int h, int window,
+                                   unsigned seed) {
+    const RandomFrame f(w, h, features, seed);
+    const Region region{0, 0, w, h};
+    const HalfFrame half = f.half(domain_for(w, h, region, window));
+    const ParamLayout l = ParamLayout::make(setting, features);
+    const auto raw = random_params(l.count, region, seed + 1);
+    std::vector<float> out(3 * size_t(w) * h);
+    combine(out.data(), half, l, window, region, raw.data());
+
+    const auto oracle = f.oracle<double>();
+    const size_t plane = size_t(w) * h;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            std::vector<double> p(size_t(l.count));
+            for (int c = 0; c < l.count; ++c) p[size_t(c)] = raw[c * plane + size_t(y) * w + x];
+            const auto g = oracle_g(oracle, l, window, x, y, p.data());
+            for (int k = 0; k < 3; ++k)
+                ASSERT_NEAR(out[k * plane + size_t(y) * w + x], g[size_t(k)],
+                            2e-5 + 2e-4 * std::abs(g[size_t(k)]))
+                    << w << "x" << h << " pixel (" << x << ", " << y << ") channel " << k;
+        }
+}
+
+// Runs the SIMD training kernel on a region reaching past the image's top-left corner and
+// compares the loss and every parameter gradient with the oracle.
+void expect_training_matches_oracle(Setting setting, Features features, unsigned seed) {
+    const int w = 23, h = 17, window = 5;
+    const RandomFrame fa(w, h, features, seed), fb(w, h, features, seed + 1);
+    const Region region{-5, -3, 29, 13};
+    const Region domain = domain_for(w, h, region, window);
+    const HalfFrame a = fa.half(domain), b = fb.half(domain);
+    const ParamLayout l = ParamLayout::make(setting, features);
+    const auto raw = random_params(l.count, region, seed + 2);
+    std::vector<float> grad(raw.size());
+    const float scale = 0.25f;
+    const double loss = combine_train(grad.data(), a, b, l, window, region, raw.data(), scale);
+
+    const auto oa = fa.oracle<double>(), ob = fb.oracle<double>();
+    const size_t plane = size_t(region.width) * region.height;
+    double expected_loss = 0;
+    std::vector<double> expected(raw.size());
+    for (int j = 0; j < region.height; ++j)
+        for (int i = 0; i < region.width; ++i) {
+            std::vector<double> p(size_t(l.count));
+            for (int c = 0; c < l.count; ++c)
+                p[size_t(c)] = raw[c * plane + size_t(j) * region.width + i];
+            const int cx = region.x + i, cy = region.y + j;
+            expected_loss += oracle_loss(oa, ob, l, window, cx, cy, p.data());
+            const auto g = oracle_loss_gradient(oa, ob, l, window, cx, cy, p.data());
+            for (int c = 0; c < l.count; ++c)
+                expected[c * plane + size_t(j) * region.width + i] = scale * g[size_t(c)];
+        }
+    EXPECT_NEAR(loss, expected_loss, 1e-4 * expected_loss);
+    for (int c = 0; c < l.count; ++c) {
+        double largest = 0;
+        for (size_t i = 0; i < plane; ++i)
+            largest = std::max(largest, std::abs(expected[c * plane + i]));
+        for (size_t i = 0; i < plane; ++i)
+            ASSERT_NEAR(grad[c * plane + i], expected[c * plane + i], 1e-9 + 2e-3 * largest)
+                << "parameter channel " << c << " pixel " << i;
+    }
+}
 
 // (setting, albedo, normal, visibility)
 using Case = std::tuple<Setting, bool, bool, bool>;
@@ -85,65 +153,12 @@ TEST_P(CombinationCase, OracleGradientMatchesFiniteDifferencesInDouble) {
 }
 
 TEST_P(CombinationCase, SimdForwardMatchesOracle) {
-    const int w = 37, h = 21, window = 7;  // odd sizes: partial SIMD vectors on every row
-    const RandomFrame f(w, h, features(), 21);
-    const Region region{0, 0, w, h};
-    const HalfFrame half = f.half(domain_for(w, h, region, window));
-    const ParamLayout l = layout();
-    const auto raw = random_params(l.count, region, 22);
-    std::vector<float> out(3 * size_t(w) * h);
-    combine(out.data(), half, l, window, region, raw.data());
-
-    const auto oracle = f.oracle<double>();
-    const size_t plane = size_t(w) * h;
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            std::vector<double> p(size_t(l.count));
-            for (int c = 0; c < l.count; ++c) p[size_t(c)] = raw[c * plane + size_t(y) * w + x];
-            const auto g = oracle_g(oracle, l, window, x, y, p.data());
-            for (int k = 0; k < 3; ++k)
-                ASSERT_NEAR(out[k * plane + size_t(y) * w + x], g[size_t(k)],
-                            2e-5 + 2e-4 * std::abs(g[size_t(k)]))
-                    << "pixel (" << x << ", " << y << ") channel " << k;
-        }
+    // Odd sizes: partial SIMD vectors on every row.
+    expect_forward_matches_oracle(setting(), features(), 37, 21, 7, 21);
 }
 
 TEST_P(CombinationCase, SimdTrainingLossAndGradientMatchOracle) {
-    const int w = 23, h = 17, window = 5;
-    const RandomFrame fa(w, h, features(), 31), fb(w, h, features(), 32);
-    const Region region{-5, -3, 29, 13};  // a patch reaching past the image's top-left corner
-    const Region domain = domain_for(w, h, region, window);
-    const HalfFrame a = fa.half(domain), b = fb.half(domain);
-    const ParamLayout l = layout();
-    const auto raw = random_params(l.count, region, 33);
-    std::vector<float> grad(raw.size());
-    const float scale = 0.25f;
-    const double loss = combine_train(grad.data(), a, b, l, window, region, raw.data(), scale);
-
-    const auto oa = fa.oracle<double>(), ob = fb.oracle<double>();
-    const size_t plane = size_t(region.width) * region.height;
-    double expected_loss = 0;
-    std::vector<double> expected(raw.size());
-    for (int j = 0; j < region.height; ++j)
-        for (int i = 0; i < region.width; ++i) {
-            std::vector<double> p(size_t(l.count));
-            for (int c = 0; c < l.count; ++c)
-                p[size_t(c)] = raw[c * plane + size_t(j) * region.width + i];
-            const int cx = region.x + i, cy = region.y + j;
-            expected_loss += oracle_loss(oa, ob, l, window, cx, cy, p.data());
-            const auto g = oracle_loss_gradient(oa, ob, l, window, cx, cy, p.data());
-            for (int c = 0; c < l.count; ++c)
-                expected[c * plane + size_t(j) * region.width + i] = scale * g[size_t(c)];
-        }
-    EXPECT_NEAR(loss, expected_loss, 1e-4 * expected_loss);
-    for (int c = 0; c < l.count; ++c) {
-        double largest = 0;
-        for (size_t i = 0; i < plane; ++i)
-            largest = std::max(largest, std::abs(expected[c * plane + i]));
-        for (size_t i = 0; i < plane; ++i)
-            ASSERT_NEAR(grad[c * plane + i], expected[c * plane + i], 1e-9 + 2e-3 * largest)
-                << "parameter channel " << c << " pixel " << i;
-    }
+    expect_training_matches_oracle(setting(), features(), 31);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -155,29 +170,26 @@ INSTANTIATE_TEST_SUITE_P(
 // Images smaller than the 19x19 window read every neighbour through the mirror rule, many
 // of them several periods away.
 TEST(CombinationBorders, ImagesSmallerThanTheWindowMatchTheOracle) {
-    const Features all{true, true, true, false};
-    const ParamLayout l = ParamLayout::make(Setting::D, all);
-    const int window = 19;
-    for (auto [w, h] : {std::pair{1, 1}, std::pair{2, 3}, std::pair{7, 19}}) {
-        const RandomFrame f(w, h, all, unsigned(40 + w));
-        const Region region{0, 0, w, h};
-        const HalfFrame half = f.half(domain_for(w, h, region, window));
-        const auto raw = random_params(l.count, region, 41);
-        std::vector<float> out(3 * size_t(w) * h);
-        combine(out.data(), half, l, window, region, raw.data());
-        const auto oracle = f.oracle<double>();
-        const size_t plane = size_t(w) * h;
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x) {
-                std::vector<double> p(size_t(l.count));
-                for (int c = 0; c < l.count; ++c) p[size_t(c)] = raw[c * plane + size_t(y) * w + x];
-                const auto g = oracle_g(oracle, l, window, x, y, p.data());
-                for (int k = 0; k < 3; ++k)
-                    EXPECT_NEAR(out[k * plane + size_t(y) * w + x], g[size_t(k)],
-                                2e-5 + 2e-4 * std::abs(g[size_t(k)]))
-                        << w << "x" << h << " pixel (" << x << ", " << y << ")";
-            }
+    for (auto [w, h] : {std::pair{1, 1}, std::pair{2, 3}, std::pair{7, 19}})
+        expect_forward_matches_oracle(Setting::D, {true, true, true, false}, w, h, 19,
+                                      unsigned(40 + w));
+}
+
+// Every SIMD target compiled into this binary that the CPU runs (AVX-512, AVX2, SSE4,
+// the portable fallback; NEON on Arm) against the oracle, not only the one dispatch picks.
+TEST(CombinationTargets, EveryCompiledTargetMatchesTheOracle) {
+    const std::vector<int64_t> targets = hwy::SupportedAndGeneratedTargets();
+    ASSERT_FALSE(targets.empty());
+    for (int64_t target : targets) {
+        hwy::SetSupportedTargetsForTest(target);
+        EXPECT_EQ(combination_simd_target(), hwy::TargetName(target));
+        SCOPED_TRACE(hwy::TargetName(target));
+        expect_forward_matches_oracle(Setting::D, {true, true, true, false}, 19, 6, 7, 50);
+        expect_training_matches_oracle(Setting::D, {true, true, true, false}, 51);
+        expect_training_matches_oracle(Setting::B, {false, true, false, false}, 52);
     }
+    hwy::SetSupportedTargetsForTest(0);  // back to the real CPU
+    std::printf("checked %zu SIMD targets\n", targets.size());
 }
 
 TEST(MirrorIndex, FollowsTheSymmetricRuleOfMethodMd) {
