@@ -197,7 +197,7 @@ int main(int argc, char** argv) {
     sspc::bench::register_scenes();
     benchmark::Initialize(&argc, argv);
     if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-    std::printf("FP32 peak (FMA kernel, %d threads, %s): %.1f GFLOP/s\n", omp_get_max_threads(),
+    std::fprintf(stderr, "FP32 peak (FMA kernel, %d threads, %s): %.1f GFLOP/s\n", omp_get_max_threads(),
                 sspc::bench::peak_flops_target(), sspc::bench::peak() * 1e-9);
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();

@@ -7,5 +7,6 @@ scripts/install_deps.sh
 scripts/build.sh
 out="$(mktemp -d)/example_corrected.exr"
 build/bin/sspc examples/data/example_A.exr examples/data/example_B.exr -o "$out" \
-    --preset "${SSPC_PRESET:-paper}" --reference examples/data/example_ref.exr
+    --preset "${SSPC_PRESET:-paper}" --visibility-pass AO \
+    --reference examples/data/example_ref.exr
 echo "corrected frame written to $out"

@@ -85,6 +85,19 @@ TEST(ParameterNetwork, BackwardMatchesFiniteDifferences) {
     net.set_parameters(base);
 }
 
+TEST(ParameterNetwork, BackwardAccumulatesUntilTheAdamStep) {
+    ParameterNetwork net(5, 4, 2, 16, 3);
+    const Batch b = make_batch(net, 5);
+    linear_loss(net, b);
+    net.backward(b.weights.data(), false);
+    const auto once = net.gradients();
+    net.backward(b.weights.data(), false);
+    const auto twice = net.gradients();
+    for (size_t i = 0; i < once.size(); ++i) ASSERT_FLOAT_EQ(twice[i], 2 * once[i]) << i;
+    net.adam_step(1e-3f);
+    for (float g : net.gradients()) ASSERT_EQ(g, 0.0f);
+}
+
 TEST(ParameterNetwork, PaddingChannelsGetNoGradient) {
     ParameterNetwork net(5, 4, 1, 8, 9);
     const Batch b = make_batch(net, 4);
@@ -103,6 +116,7 @@ TEST(ParameterNetwork, DeterministicGradientAgreesWithTheFastOne) {
     linear_loss(net, b);
     net.backward(b.weights.data(), false);
     const auto fast = net.gradients();
+    net.zero_gradients();
     net.backward(b.weights.data(), true);
     const auto fixed = net.gradients();
     double scale = 0;

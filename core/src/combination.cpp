@@ -93,6 +93,10 @@ HWY_INLINE void SoftplusSigmoid(D d, V r, V& softplus, V& sigmoid) {
     sigmoid = hn::IfThenElse(hn::Ge(r, hn::Zero(d)), inv, hn::Mul(e, inv));
 }
 
+// Highway's Log for arguments >= 1, which are never subnormal: its variant without the
+// subnormal rescaling saves five operations in the innermost loop.
+HWY_INLINE V LogAtLeastOne(D d, V x) { return hn::impl::Log<D, V, false>(d, x); }
+
 // Loads a parameter plane's lanes at column x; past the row end the lanes are copies.
 HWY_INLINE V LoadLanes(D d, const float* p, int valid) {
     if (valid == int(hn::Lanes(d))) return hn::LoadU(d, p);
@@ -250,8 +254,8 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
                             ey2 = hn::Sub(yi2, yc2);
                     const V y2 = hn::MulAdd(ey2, ey2, hn::MulAdd(ey1, ey1, hn::Mul(ey0, ey0)));
                     const V z2 = hn::MulAdd(dz2, dz2, hn::MulAdd(dz1, dz1, hn::Mul(dz0, dz0)));
-                    ty = hn::Log(d, hn::Add(one, hn::Min(y2, max_d2)));
-                    tz = hn::Log(d, hn::Add(one, hn::Min(z2, max_d2)));
+                    ty = LogAtLeastOne(d, hn::Add(one, hn::Min(y2, max_d2)));
+                    tz = LogAtLeastOne(d, hn::Add(one, hn::Min(z2, max_d2)));
                     V e = hn::MulAdd(band_z, tz, hn::Mul(band_y, ty));
                     if constexpr (kWA) {
                         ta = hn::MulAdd(da2, da2, hn::MulAdd(da1, da1, hn::Mul(da0, da0)));

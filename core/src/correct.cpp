@@ -134,6 +134,10 @@ void gather_network_input(float* dst, const HalfFrame& half, const std::vector<P
         }
 }
 
+// Patch images per network pass in training: 4 keep a 128^2 pass's activations (~40 MB for
+// the paper's network) near the caches, measured ~30 % faster than passing 32 at once.
+constexpr int kImagesPerNetworkPass = 4;
+
 // One training run's state and its step.
 struct Trainer {
     const HalfFrame& a;
@@ -148,31 +152,38 @@ struct Trainer {
     std::vector<float> input, grad;
 
     // One Adam step on the patches `batch` (indices into `patches`); returns the loss
-    // L = 0.5 mean(A vs y_B) + 0.5 mean(B vs y_A).
+    // L = 0.5 mean(A vs y_B) + 0.5 mean(B vs y_A). The 2n patch images (A's, then B's) go
+    // through network and combination a few at a time, their gradients accumulating, so
+    // that every activation stays in cache: the same step as one big batch, faster.
     double step(const std::vector<int>& batch) {
         const int n = int(batch.size()), p = options.patch_size;
         const size_t in_size = size_t(network.padded_inputs()) * p * p;
         const size_t out_size = size_t(layout.count) * p * p;
-        input.resize(2 * n * in_size, 0.0f);  // padding channels stay zero
-        grad.resize(2 * n * out_size);
-#pragma omp parallel for schedule(static)
-        for (int i = 0; i < 2 * n; ++i)
-            gather_network_input(input.data() + i * in_size, i < n ? a : b, planes,
-                                 patches[size_t(batch[size_t(i % n)])]);
-        timer.lap("training: gather");
-        const float* params = network.forward(input.data(), 2 * n, p, p, true);
-        timer.lap("training: network forward");
+        const int per_pass = std::min(kImagesPerNetworkPass, 2 * n);
+        input.resize(per_pass * in_size, 0.0f);  // padding channels stay zero
+        grad.resize(per_pass * out_size);
         const float scale = float(0.5 / (double(n) * p * p * 3));
         double loss = 0.0;
-        for (int i = 0; i < 2 * n; ++i) {
-            const bool is_a = i < n;
-            loss += combine_train(grad.data() + i * out_size, is_a ? a : b, is_a ? b : a, layout,
-                                  options.window, patches[size_t(batch[size_t(i % n)])],
-                                  params + i * out_size, scale);
+        for (int first = 0; first < 2 * n; first += per_pass) {
+            const int count = std::min(per_pass, 2 * n - first);
+            auto patch = [&](int i) { return patches[size_t(batch[size_t(i % n)])]; };
+#pragma omp parallel for schedule(static)
+            for (int i = 0; i < count; ++i)
+                gather_network_input(input.data() + i * in_size, first + i < n ? a : b, planes,
+                                     patch(first + i));
+            timer.lap("training: gather");
+            const float* params = network.forward(input.data(), count, p, p, true);
+            timer.lap("training: network forward");
+            for (int i = 0; i < count; ++i) {
+                const bool is_a = first + i < n;
+                loss +=
+                    combine_train(grad.data() + i * out_size, is_a ? a : b, is_a ? b : a, layout,
+                                  options.window, patch(first + i), params + i * out_size, scale);
+            }
+            timer.lap("training: combination");
+            network.backward(grad.data(), options.deterministic);
+            timer.lap("training: network backward");
         }
-        timer.lap("training: combination");
-        network.backward(grad.data(), options.deterministic);
-        timer.lap("training: network backward");
         network.adam_step(learning_rate);
         timer.lap("training: adam");
         return loss * scale;

@@ -33,10 +33,11 @@ tag layout_tag(const memory::desc& desc, const memory::dims& dims) {
     throw std::runtime_error("parameter network: oneDNN chose an unsupported activation layout");
 }
 
+// The gradient through ReLU, from its output: zero where the unit was off. Written as a
+// select, not a conditional store, so that it vectorises on every target.
 void relu_backward(float* diff, const float* activation, size_t count) {
 #pragma omp parallel for simd schedule(static)
-    for (size_t i = 0; i < count; ++i)
-        if (!(activation[i] > 0.0f)) diff[i] = 0.0f;
+    for (size_t i = 0; i < count; ++i) diff[i] = activation[i] > 0.0f ? diff[i] : 0.0f;
 }
 
 }  // namespace
@@ -72,6 +73,7 @@ struct Plan {
     memory user_input, user_output, user_grad_output;
     std::vector<Step> steps;
     int weights_version = -1;
+    memory scratchpad;  // shared by every primitive of the plan (they run one at a time)
 };
 
 struct ParameterNetwork::Impl {
@@ -82,6 +84,7 @@ struct ParameterNetwork::Impl {
     Plan* last_training = nullptr;
     int version = 0;  // bumped by every Adam step: reorders of master weights are cached
     int adam_t = 0;
+    std::vector<float> plain_gradient;  // one layer's gradient of one backward pass, OIHW
     int logical_inputs = 0;
 
     Plan& plan_for(int batch, int height, int width, bool training);
@@ -149,6 +152,13 @@ std::vector<float> ParameterNetwork::parameters() const {
         p.insert(p.end(), l.bias.begin(), l.bias.end());
     }
     return p;
+}
+
+void ParameterNetwork::zero_gradients() {
+    for (Layer& l : impl_->layers) {
+        std::fill(l.grad_weights.begin(), l.grad_weights.end(), 0.0f);
+        std::fill(l.grad_bias.begin(), l.grad_bias.end(), 0.0f);
+    }
 }
 
 std::vector<float> ParameterNetwork::gradients() const {
@@ -231,6 +241,7 @@ Plan& ParameterNetwork::Impl::plan_for(int batch, int height, int width, bool tr
     // depends on the thread count.
     memory::desc src_desc = first_layer_source(batch, height, width);
 
+    size_t scratchpad_bytes = 0;
     for (size_t l = 0; l < layers.size(); ++l) {
         const Layer& layer = layers[l];
         const bool hidden = l + 1 < layers.size();
@@ -244,12 +255,18 @@ Plan& ParameterNetwork::Impl::plan_for(int batch, int height, int width, bool tr
             ops.append_eltwise(1.0f, algorithm::eltwise_relu, 0.0f, 0.0f);
             attr.set_post_ops(ops);
         }
+        // One scratchpad per plan, owned by us: the library-managed one is released and
+        // re-allocated (page faults, zeroing) around executions.
+        primitive_attr own_scratchpad;
+        own_scratchpad.set_scratchpad_mode(scratchpad_mode::user);
+        attr.set_scratchpad_mode(scratchpad_mode::user);
         Plan::Step s;
         s.fwd_pd = convolution_forward::primitive_desc(
             convolution_forward::desc(kind, algorithm::convolution_direct, src_desc, weights_any,
                                       bias_desc, dst_any, strides, padding, padding),
             attr, engine);
         s.fwd = convolution_forward(s.fwd_pd);
+        scratchpad_bytes = std::max(scratchpad_bytes, s.fwd_pd.scratchpad_desc().get_size());
         s.src = l == 0 ? (s.fwd_pd.src_desc() == user_desc ? plan.user_input
                                                            : memory(s.fwd_pd.src_desc(), engine))
                        : plan.steps[l - 1].dst;
@@ -265,10 +282,11 @@ Plan& ParameterNetwork::Impl::plan_for(int batch, int height, int width, bool tr
                     convolution_backward_data::desc(algorithm::convolution_direct,
                                                     s.fwd_pd.src_desc(), weights_any, dst_desc,
                                                     strides, padding, padding),
-                    engine, s.fwd_pd);
+                    own_scratchpad, engine, s.fwd_pd);
                 if (bd_pd.diff_src_desc() != plan.steps[l - 1].dst.get_desc())
                     throw std::runtime_error("parameter network: backward-data layout mismatch");
                 s.bwd_data = convolution_backward_data(bd_pd);
+                scratchpad_bytes = std::max(scratchpad_bytes, bd_pd.scratchpad_desc().get_size());
                 s.bwd_data_weights = memory(bd_pd.weights_desc(), engine);
                 s.diff_src = plan.steps[l - 1].diff_dst;
             }
@@ -279,8 +297,10 @@ Plan& ParameterNetwork::Impl::plan_for(int batch, int height, int width, bool tr
                 convolution_backward_weights::desc(
                     algorithm::convolution_direct, memory::desc(src_dims, dt::f32, tag::any),
                     weights_any, bias_desc, dst_desc, strides, padding, padding),
-                engine, s.fwd_pd);
+                own_scratchpad, engine, s.fwd_pd);
             s.bwd_weights = convolution_backward_weights(s.bwd_weights_pd);
+            scratchpad_bytes =
+                std::max(scratchpad_bytes, s.bwd_weights_pd.scratchpad_desc().get_size());
             const memory::desc src_used = s.bwd_weights_pd.src_desc();
             s.bwd_src = src_used == s.src.get_desc() ? s.src : memory(src_used, engine);
             s.diff_weights = memory(s.bwd_weights_pd.diff_weights_desc(), engine);
@@ -300,10 +320,7 @@ Plan& ParameterNetwork::Impl::plan_for(int batch, int height, int width, bool tr
                                               algorithm::convolution_direct, s.src_one, weights_any,
                                               bias_desc, s.diff_dst_one, strides, padding, padding),
                     attr, engine);
-                // oneDNN's library-managed scratchpad is shared by concurrent executions;
-                // each thread brings its own.
-                primitive_attr own_scratchpad;
-                own_scratchpad.set_scratchpad_mode(scratchpad_mode::user);
+                // Concurrent executions: each thread brings its own scratchpad.
                 auto one_pd = convolution_backward_weights::primitive_desc(
                     convolution_backward_weights::desc(algorithm::convolution_direct, s.src_one,
                                                        weights_any, bias_desc, s.diff_dst_one,
@@ -317,6 +334,8 @@ Plan& ParameterNetwork::Impl::plan_for(int batch, int height, int width, bool tr
         src_desc = s.fwd_pd.dst_desc();
         plan.steps.push_back(std::move(s));
     }
+    plan.scratchpad =
+        memory({{memory::dim(std::max<size_t>(scratchpad_bytes, 1))}, dt::u8, tag::x}, engine);
     const memory::desc out_desc({batch, layers.back().out, height, width}, dt::f32, tag::nchw);
     plan.user_output = memory(out_desc, engine);
     if (training) plan.user_grad_output = memory(out_desc, engine, DNNL_MEMORY_NONE);
@@ -348,7 +367,8 @@ const float* ParameterNetwork::forward(const float* input, int batch, int height
         s.fwd.execute(m.stream, {{DNNL_ARG_SRC, s.src},
                                  {DNNL_ARG_WEIGHTS, s.weights},
                                  {DNNL_ARG_BIAS, s.bias},
-                                 {DNNL_ARG_DST, s.dst}});
+                                 {DNNL_ARG_DST, s.dst},
+                                 {DNNL_ARG_SCRATCHPAD, plan.scratchpad}});
     }
     m.reorder(plan.steps.back().dst, plan.user_output);
     m.stream.wait();
@@ -370,17 +390,22 @@ void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
             relu_backward(static_cast<float*>(s.diff_dst.get_data_handle()),
                           static_cast<const float*>(s.dst.get_data_handle()),
                           s.dst.get_desc().get_size() / sizeof(float));
-        memory master_grad({layer.weight_dims(), dt::f32, tag::oihw}, m.engine,
-                           layer.grad_weights.data());
+        // This pass's weight gradient in OIHW, added to the accumulated one below.
+        std::vector<float>& plain = m.plain_gradient;
+        plain.resize(layer.grad_weights.size());
+        memory plain_memory({layer.weight_dims(), dt::f32, tag::oihw}, m.engine, plain.data());
         if (s.bwd_src != s.src) m.reorder(s.src, s.bwd_src);
         if (!deterministic) {
             s.bwd_weights.execute(m.stream, {{DNNL_ARG_SRC, s.bwd_src},
                                              {DNNL_ARG_DIFF_DST, s.diff_dst},
                                              {DNNL_ARG_DIFF_WEIGHTS, s.diff_weights},
-                                             {DNNL_ARG_DIFF_BIAS, s.diff_bias}});
-            m.reorder(s.diff_weights, master_grad);
+                                             {DNNL_ARG_DIFF_BIAS, s.diff_bias},
+                                             {DNNL_ARG_SCRATCHPAD, plan.scratchpad}});
+            m.reorder(s.diff_weights, plain_memory);
+            m.stream.wait();
+            for (size_t i = 0; i < plain.size(); ++i) layer.grad_weights[i] += plain[i];
             const float* db = static_cast<const float*>(s.diff_bias.get_data_handle());
-            std::copy(db, db + layer.out, layer.grad_bias.begin());
+            for (int i = 0; i < layer.out; ++i) layer.grad_bias[size_t(i)] += db[i];
         } else {
             // Per-image gradients in parallel, each single-threaded, then summed in image order.
             const int batch = plan.batch;
@@ -412,10 +437,6 @@ void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
                     stream.wait();
                 }
             }
-            std::fill(layer.grad_weights.begin(), layer.grad_weights.end(), 0.0f);
-            std::fill(layer.grad_bias.begin(), layer.grad_bias.end(), 0.0f);
-            std::vector<float> plain(layer.grad_weights.size());
-            memory plain_memory({layer.weight_dims(), dt::f32, tag::oihw}, m.engine, plain.data());
             for (int n = 0; n < batch; ++n) {
                 float* g = per_image.data() + size_t(n) * stride;
                 m.reorder(memory(s.diff_weights_one, m.engine, g), plain_memory);
@@ -428,7 +449,8 @@ void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
         if (l > 0) {
             s.bwd_data.execute(m.stream, {{DNNL_ARG_DIFF_DST, s.diff_dst},
                                           {DNNL_ARG_WEIGHTS, s.bwd_data_weights},
-                                          {DNNL_ARG_DIFF_SRC, s.diff_src}});
+                                          {DNNL_ARG_DIFF_SRC, s.diff_src},
+                                          {DNNL_ARG_SCRATCHPAD, plan.scratchpad}});
         }
     }
     m.stream.wait();
@@ -441,6 +463,7 @@ void ParameterNetwork::adam_step(float learning_rate) {
         l.adam_weights.step(l.weights.data(), l.grad_weights.data(), learning_rate, m.adam_t);
         l.adam_bias.step(l.bias.data(), l.grad_bias.data(), learning_rate, m.adam_t);
     }
+    zero_gradients();
     ++m.version;
 }
 

@@ -24,13 +24,17 @@ class ParameterNetwork {
     const float* forward(const float* input, int batch, int height, int width, bool for_training);
 
     /// Back-propagates d(loss)/d(outputs) (NCHW, the shape of the last training forward())
-    /// into the weight gradients. `deterministic`: fixed-order reduction over the batch, so
-    /// the gradients do not depend on the thread count.
+    /// and adds the weight gradients to the accumulated ones, so that a batch can be passed
+    /// through the network in several smaller pieces. `deterministic`: fixed-order
+    /// reduction over the images, so the gradients do not depend on the thread count.
     void backward(const float* grad_output, bool deterministic);
 
     /// One Adam step (beta1 0.9, beta2 0.999, eps 1e-7, Keras' bias correction) with the
-    /// gradients of the last backward().
+    /// gradients accumulated since the last step; then zeroes them.
     void adam_step(float learning_rate);
+
+    /// Discards the accumulated gradients.
+    void zero_gradients();
 
     long long parameter_count() const;
     int inputs() const;
@@ -42,7 +46,7 @@ class ParameterNetwork {
 
     /// Flattened weights and biases, layer by layer (OIHW over padded_inputs() for the first
     /// layer, then bias), and the gradients of the last backward() in the same order: for
-    /// tests and finite-difference checks.
+    /// tests and finite-difference checks. gradients() is the accumulated sum.
     std::vector<float> parameters() const;
     std::vector<float> gradients() const;
     /// Replaces every parameter (the layout of parameters()); throws on a size mismatch.
