@@ -44,7 +44,9 @@ target_include_directories(sspc_oiio PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SO
 target_link_libraries(sspc_oiio PUBLIC sspc::core OpenImageIO::OpenImageIO)
 target_compile_options(sspc_oiio PRIVATE -Wall -Wextra)
 
-add_executable(sspc_cli
+# The command's logic as a library, so that the Python module's sspc.correct_files() runs the
+# very same file route (pass rules, atomic write, output) as the `sspc` command.
+add_library(sspc_command STATIC
     tools/atomic_output_file.cpp
     tools/command_line.cpp
     tools/corrected_output.cpp
@@ -56,17 +58,22 @@ add_executable(sspc_cli
     tools/reference_metrics.cpp
     tools/run_report.cpp
     tools/sspc_command.cpp
-    tools/sspc_main.cpp
 )
+add_library(sspc::command ALIAS sspc_command)
+target_include_directories(sspc_command PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/tools>)
+target_link_libraries(sspc_command PUBLIC sspc::oiio)
+target_compile_options(sspc_command PRIVATE -Wall -Wextra)
+
+add_executable(sspc_cli tools/sspc_main.cpp)
 if(OpenColorIO_FOUND)
-    target_sources(sspc_cli PRIVATE tools/color_management.cpp tools/preview_image.cpp)
-    target_compile_definitions(sspc_cli PRIVATE SSPC_HAVE_OCIO=1)
-    target_link_libraries(sspc_cli PRIVATE OpenColorIO::OpenColorIO)
+    target_sources(sspc_command PRIVATE tools/color_management.cpp tools/preview_image.cpp)
+    target_compile_definitions(sspc_command PRIVATE SSPC_HAVE_OCIO=1)
+    target_link_libraries(sspc_command PRIVATE OpenColorIO::OpenColorIO)
     set_target_properties(sspc_cli PROPERTIES SSPC_HAVE_OCIO ON)  # read by the tests
 else()
     message(STATUS "OpenColorIO not found: sspc is built without --colorspace and --preview")
 endif()
-target_link_libraries(sspc_cli PRIVATE sspc::oiio)
+target_link_libraries(sspc_cli PRIVATE sspc::command)
 target_compile_options(sspc_cli PRIVATE -Wall -Wextra)
 set_target_properties(sspc_cli PROPERTIES
     OUTPUT_NAME sspc

@@ -18,3 +18,8 @@ if(TARGET sspc_cli)
     add_subdirectory(oiio_plugin)
     add_subdirectory(end_to_end)
 endif()
+
+# The Python module (only when bindings/ was built).
+if(TARGET sspc_python)
+    add_subdirectory(python)
+endif()

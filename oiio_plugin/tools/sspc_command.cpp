@@ -35,27 +35,44 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int fail(const std::string& message) {
-    std::fprintf(stderr, "sspc: error: %s\n", message.c_str());
-    return kExitError;
+RunResult failed(const std::string& message) {
+    RunResult r;
+    r.exit_code = kExitError;
+    r.error = message;
+    return r;
 }
 
-int usage_error(const std::string& message) {
-    std::fprintf(stderr, "sspc: error: %s (see sspc --help)\n", message.c_str());
-    return kExitUsage;
+RunResult usage_failed(const std::string& message) {
+    RunResult r = failed(message);
+    r.exit_code = kExitUsage;
+    return r;
 }
 
-int interrupted() {
-    std::fprintf(stderr, "sspc: interrupted; nothing written\n");
-    return 128 + interrupt_signal();
+RunResult interrupted() {
+    RunResult r = failed("interrupted; nothing written");
+    r.exit_code = 128 + interrupt_signal();
+    r.interrupted = true;
+    return r;
 }
 
-// Notes go to stderr unless -q; details only with -v.
-void note(const CommandLine& cl, const std::string& text) {
-    if (!cl.quiet) std::fprintf(stderr, "sspc: %s\n", text.c_str());
+RunResult cancelled() {
+    RunResult r = failed("cancelled; nothing written");
+    r.cancelled = true;
+    return r;
 }
-void detail(const CommandLine& cl, const std::string& text) {
-    if (cl.verbose) std::fprintf(stderr, "sspc: %s\n", text.c_str());
+
+// Notes go to stderr (or the message hook) unless -q; details only with -v.
+void say(const RunHooks& hooks, const std::string& text) {
+    if (hooks.message)
+        hooks.message(text);
+    else
+        std::fprintf(stderr, "sspc: %s\n", text.c_str());
+}
+void note(const CommandLine& cl, const RunHooks& hooks, const std::string& text) {
+    if (!cl.quiet) say(hooks, text);
+}
+void detail(const CommandLine& cl, const RunHooks& hooks, const std::string& text) {
+    if (cl.verbose) say(hooks, text);
 }
 
 bool same_file(const std::string& a, const std::string& b) {
@@ -126,7 +143,7 @@ std::string layer_label(const std::string& view_layer) {
 
 // The view layers to correct: --view-layer NAME or all, else the first (with a note when the
 // file has several). Returns false with `error` for a file without view layers.
-bool choose_view_layers(const CommandLine& cl, const OIIO::ImageSpec& seed_a,
+bool choose_view_layers(const CommandLine& cl, const RunHooks& hooks, const OIIO::ImageSpec& seed_a,
                         std::vector<std::string>& layers, std::string& error) {
     if (cl.seeds.empty()) {  // separate files: at most the name given for the SSPC pass
         layers = {cl.view_layer};
@@ -145,8 +162,9 @@ bool choose_view_layers(const CommandLine& cl, const OIIO::ImageSpec& seed_a,
     } else {
         layers = {all[0]};
         if (all.size() > 1)
-            note(cl, "correcting view layer '" + all[0] + "' of " + join(all) +
-                         " (--view-layer NAME or all chooses)");
+            note(cl, hooks,
+                 "correcting view layer '" + all[0] + "' of " + join(all) +
+                     " (--view-layer NAME or all chooses)");
     }
     return true;
 }
@@ -178,28 +196,29 @@ bool measure_layer(const LayerInputs& in, const oiio::FloatPlanes& reference,
 
 }  // namespace
 
-int run_sspc(const CommandLine& cl) {
-    if (std::string problem = check_arguments(cl); !problem.empty()) return usage_error(problem);
+RunResult run_sspc(const CommandLine& cl, const RunHooks& hooks) {
+    if (std::string problem = check_arguments(cl); !problem.empty()) return usage_failed(problem);
     if (cl.threads > 0) OIIO::attribute("threads", cl.threads);
     std::string error;
 
     // The outputs are reserved first, so an unwritable place fails before any long work.
     AtomicOutputFile output_file, report_file, preview_file;
-    if (!output_file.reserve(cl.output, error)) return fail(error);
-    if (!cl.report.empty() && !report_file.reserve(cl.report, error)) return fail(error);
-    if (!cl.preview.empty() && !preview_file.reserve(cl.preview, error)) return fail(error);
+    if (!output_file.reserve(cl.output, error)) return failed(error);
+    if (!cl.report.empty() && !report_file.reserve(cl.report, error)) return failed(error);
+    if (!cl.preview.empty() && !preview_file.reserve(cl.preview, error)) return failed(error);
 
 #ifdef SSPC_HAVE_OCIO
     ColorManagement colour;
     std::string display = cl.preview_display, view = cl.preview_view;
     if (!cl.colorspace.empty() || !cl.preview.empty()) {
-        if (!colour.load(error)) return fail(error);
-        detail(cl, "OpenColorIO config: " + colour.config_path());
+        if (!colour.load(error)) return failed(error);
+        detail(cl, hooks, "OpenColorIO config: " + colour.config_path());
         if (!cl.colorspace.empty())
-            if (std::string m = colour.check_colorspace(cl.colorspace); !m.empty()) return fail(m);
+            if (std::string m = colour.check_colorspace(cl.colorspace); !m.empty())
+                return failed(m);
         if (!cl.preview.empty())
             if (std::string m = colour.resolve_display_view(display, view); !m.empty())
-                return fail(m);
+                return failed(m);
     }
 #endif
 
@@ -208,68 +227,70 @@ int run_sspc(const CommandLine& cl) {
     std::array<OIIO::ImageSpec, 2> seed_specs;
     if (have_seeds)
         for (size_t h = 0; h < 2; ++h)
-            if (!read_exr_header(cl.seeds[h], seed_specs[h], error)) return fail(error);
+            if (!read_exr_header(cl.seeds[h], seed_specs[h], error)) return failed(error);
     const std::string& base_name = have_seeds ? cl.seeds[0] : cl.a.noisy;
     NativeImage base;
-    if (!read_native_image(base_name, base, error)) return fail(error);
+    if (!read_native_image(base_name, base, error)) return failed(error);
     if (have_seeds)
         if (std::string m = window_mismatch(seed_specs[1], cl.seeds[1], base.spec, base_name);
             !m.empty())
-            return fail(m);
+            return failed(m);
     OIIO::ImageSpec reference_spec;
     if (!cl.reference.empty()) {
         std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(cl.reference);
-        if (!in) return fail(cl.reference + ": cannot read: " + OIIO::geterror());
+        if (!in) return failed(cl.reference + ": cannot read: " + OIIO::geterror());
         reference_spec = in->spec();
         if (std::string m = window_mismatch(reference_spec, cl.reference, base.spec, base_name);
             !m.empty())
-            return fail(m);
+            return failed(m);
     }
-    detail(cl, base_name + ": " + std::to_string(base.spec.width) + "x" +
-                   std::to_string(base.spec.height) + ", " + std::to_string(base.spec.nchannels) +
-                   " channels");
+    detail(cl, hooks,
+           base_name + ": " + std::to_string(base.spec.width) + "x" +
+               std::to_string(base.spec.height) + ", " + std::to_string(base.spec.nchannels) +
+               " channels");
 
     std::vector<std::string> layers;
-    if (!choose_view_layers(cl, seed_specs[0], layers, error)) return fail(error);
+    if (!choose_view_layers(cl, hooks, seed_specs[0], layers, error)) return failed(error);
 
     // Every layer's inputs, loaded and checked before the first correction starts.
     std::vector<LayerInputs> inputs(layers.size());
     int composite_users = 0;
     for (size_t i = 0; i < layers.size(); ++i) {
         if (!load_layer_inputs(cl, seed_specs, layers[i], base.spec, base_name, inputs[i], error))
-            return fail(error);
+            return failed(error);
         if (cl.replace_combined)
             if (std::string m = check_replace_combined(base, base_name, layers[i],
                                                        inputs[i].noisy_pass_in_base);
                 !m.empty())
-                return fail(m);
+                return failed(m);
         if (inputs[i].sources[0][int(BufferKind::Denoised)].ends_with(": Composite.Combined"))
             ++composite_users;
         for (int h = 0; h < 2; ++h)
             for (int k = 0; k < kBufferKinds; ++k)
                 if (inputs[i].has(h, BufferKind(k)))
-                    detail(cl, layer_label(layers[i]) + ": " + buffer_kind_name(BufferKind(k)) +
-                                   (h ? "_b" : "_a") + " = " +
-                                   inputs[i].sources[size_t(h)][size_t(k)]);
+                    detail(cl, hooks,
+                           layer_label(layers[i]) + ": " + buffer_kind_name(BufferKind(k)) +
+                               (h ? "_b" : "_a") + " = " + inputs[i].sources[size_t(h)][size_t(k)]);
     }
     if (composite_users > 1)
-        note(cl, "warning: several view layers use Composite.Combined as their denoised image");
+        note(cl, hooks,
+             "warning: several view layers use Composite.Combined as their denoised image");
 
     std::vector<oiio::FloatPlanes> references(layers.size());
     std::vector<std::string> reference_passes(layers.size());
     if (!cl.reference.empty())
         for (size_t i = 0; i < layers.size(); ++i) {
             reference_passes[i] = reference_pass(reference_spec, cl.reference, layers[i], error);
-            if (reference_passes[i].empty()) return fail(error);
+            if (reference_passes[i].empty()) return failed(error);
             OIIO::ImageBuf ref = oiio::load_pass(cl.reference, reference_passes[i]);
-            if (ref.has_error()) return fail(ref.geterror());
+            if (ref.has_error()) return failed(ref.geterror());
 #ifdef SSPC_HAVE_OCIO
             if (!cl.colorspace.empty() &&
                 !colour.convert(ref, cl.colorspace, OCIO_NAMESPACE::ROLE_SCENE_LINEAR, error))
-                return fail(cl.reference + ": " + error);
+                return failed(cl.reference + ": " + error);
 #endif
             if (!rgb_planes(ref, references[i], error))
-                return fail(cl.reference + ": " + reference_passes[i] + ": " + error);
+                return failed(cl.reference + ": " + reference_passes[i] + ": " + error);
         }
 
 #ifdef SSPC_HAVE_OCIO
@@ -280,7 +301,7 @@ int run_sspc(const CommandLine& cl) {
                     if (in.has(h, k) &&
                         !colour.convert(in.buffers[size_t(h)][size_t(k)], cl.colorspace,
                                         OCIO_NAMESPACE::ROLE_SCENE_LINEAR, error))
-                        return fail(in.sources[size_t(h)][size_t(k)] + ": " + error);
+                        return failed(in.sources[size_t(h)][size_t(k)] + ": " + error);
 #endif
 
     // The corrections.
@@ -297,53 +318,80 @@ int run_sspc(const CommandLine& cl) {
                     o.sources.emplace_back(
                         std::string(buffer_kind_name(BufferKind(k))) + (h ? "_b" : "_a"),
                         in.sources[size_t(h)][size_t(k)]);
-        ProgressBar bar(!cl.quiet, layer_label(layers[i]));
-        const bool ok = oiio::post_correct(
-            o.corrected, in.half(0), in.half(1), cl.options, &o.report,
-            [&bar](float fraction, std::string_view stage) { return bar.update(fraction, stage); });
+        ProgressBar bar(!cl.quiet && !hooks.progress, layer_label(layers[i]));
+        bool hook_cancelled = false;
+        const std::string stage_prefix = layers.size() > 1 ? layers[i] + ": " : "";
+        auto progress = [&](float fraction, std::string_view stage) {
+            if (!hooks.progress) return bar.update(fraction, stage);
+            const float overall = (float(i) + fraction) / float(layers.size());
+            if (interrupt_requested() ||
+                !hooks.progress(overall, stage_prefix.empty() ? std::string(stage)
+                                                              : stage_prefix + std::string(stage)))
+                hook_cancelled = true;
+            return !hook_cancelled;
+        };
+        const bool ok = oiio::post_correct(o.corrected, in.half(0), in.half(1), cl.options,
+                                           &o.report, progress);
         bar.finish();
         if (!ok) {
             if (interrupt_requested()) return interrupted();
-            return fail((layers[i].empty() ? "" : layers[i] + ": ") + o.corrected.geterror());
+            if (hook_cancelled) return cancelled();
+            return failed((layers[i].empty() ? "" : layers[i] + ": ") + o.corrected.geterror());
         }
+        if (hook_cancelled) return cancelled();  // even when it came with the final "done"
         char seconds[32];
         std::snprintf(seconds, sizeof seconds, "%.2f", o.report.total_seconds);
-        detail(cl, layer_label(layers[i]) + ": corrected in " + seconds + " s (features: " +
-                       join(o.report.features) + "; " + std::to_string(o.report.adam_steps) +
-                       " Adam steps; " + std::to_string(o.report.threads) + " threads, " +
-                       o.report.simd_target + ")");
+        detail(cl, hooks,
+               layer_label(layers[i]) + ": corrected in " + seconds +
+                   " s (features: " + join(o.report.features) + "; " +
+                   std::to_string(o.report.adam_steps) + " Adam steps; " +
+                   std::to_string(o.report.threads) + " threads, " + o.report.simd_target + ")");
         if (keep_linear &&
             !measure_layer(in, references[i], cl.reference, reference_passes[i], o, error))
-            return fail(error);
+            return failed(error);
 #ifdef SSPC_HAVE_OCIO
         if (!cl.colorspace.empty() &&
             !colour.convert(o.corrected, OCIO_NAMESPACE::ROLE_SCENE_LINEAR, cl.colorspace, error))
-            return fail("the corrected image: " + error);
+            return failed("the corrected image: " + error);
 #endif
     }
 
     // The files: all written beside their targets, then renamed together.
-    if (!add_corrected_passes(base, outcomes, cl.replace_combined, error)) return fail(error);
+    if (!add_corrected_passes(base, outcomes, cl.replace_combined, error)) return failed(error);
     add_sspc_metadata(base.spec, cl.options, outcomes, cl.colorspace, cl.replace_combined);
     if (!write_native_image(output_file.temporary_path(), "openexr", base, error))
-        return fail(cl.output + ": " + error);
+        return failed(cl.output + ": " + error);
+    RunResult result;
+    result.report_json = run_report_json(cl.output, outcomes);
     if (!cl.report.empty() &&
-        !write_text_file(report_file.temporary_path(), run_report_json(cl.output, outcomes), error))
-        return fail(cl.report + ": " + error);
+        !write_text_file(report_file.temporary_path(), result.report_json, error))
+        return failed(cl.report + ": " + error);
 #ifdef SSPC_HAVE_OCIO
     if (!cl.preview.empty() &&
         !write_preview(preview_file.temporary_path(), "", outcomes, colour, display, view, error))
-        return fail(cl.preview + ": " + error);
+        return failed(cl.preview + ": " + error);
 #endif
     if (interrupt_requested()) return interrupted();
-    if (!output_file.commit(error)) return fail(error);
-    if (!cl.report.empty() && !report_file.commit(error)) return fail(error);
-    if (!cl.preview.empty() && !preview_file.commit(error)) return fail(error);
-    detail(cl, "wrote " + cl.output);
+    if (!output_file.commit(error)) return failed(error);
+    if (!cl.report.empty() && !report_file.commit(error)) return failed(error);
+    if (!cl.preview.empty() && !preview_file.commit(error)) return failed(error);
+    detail(cl, hooks, "wrote " + cl.output);
 
     for (const LayerOutcome& o : outcomes)
-        if (o.metrics) std::fputs(metrics_table(*o.metrics).c_str(), stdout);
-    return kExitOk;
+        if (o.metrics) result.metrics_text += metrics_table(*o.metrics);
+    return result;
+}
+
+int run_sspc(const CommandLine& cl) {
+    const RunResult r = run_sspc(cl, RunHooks{});
+    if (r.exit_code == kExitUsage)
+        std::fprintf(stderr, "sspc: error: %s (see sspc --help)\n", r.error.c_str());
+    else if (r.interrupted)
+        std::fprintf(stderr, "sspc: %s\n", r.error.c_str());
+    else if (r.exit_code != kExitOk)
+        std::fprintf(stderr, "sspc: error: %s\n", r.error.c_str());
+    std::fputs(r.metrics_text.c_str(), stdout);
+    return r.exit_code;
 }
 
 }  // namespace sspc::cli

@@ -1,0 +1,41 @@
+"""sspc: self-supervised post-correction of denoised Monte Carlo renders.
+
+Back, Hua, Hachisuka, Moon, "Self-Supervised Post-Correction for Monte Carlo Denoising",
+SIGGRAPH 2022. Render a frame as two independent halves A and B (two seeds, half the samples
+each), denoise each, and let sspc train a small network on this frame alone that removes
+the denoiser's bias; no reference and no pre-trained weights.
+
+    import sspc
+    image, report = sspc.correct(noisy_a, noisy_b, denoised_a, denoised_b,
+                                 albedo_a=albedo_a, albedo_b=albedo_b,
+                                 normal_a=normal_a, normal_b=normal_b, preset="fast")
+    sspc.correct_files("seed_A.exr", "seed_B.exr", "corrected.exr", preset="fast")
+
+correct()        NumPy arrays in, a corrected H x W x 3 float32 array and a report dict out
+correct_files()  the `sspc` command's file route (Blender multilayer EXRs) in-process
+Options          every option; presets() lists the presets, preset(name) gives one
+metrics          relmse(), mse(), psnr(), smape() of the core
+Cancelled        raised when a progress callback returned False
+"""
+
+from . import metrics
+from ._sspc import (
+    Cancelled,
+    Options,
+    __version__,
+    correct,
+    correct_files,
+    preset,
+    presets,
+)
+
+__all__ = [
+    "Cancelled",
+    "Options",
+    "__version__",
+    "correct",
+    "correct_files",
+    "metrics",
+    "preset",
+    "presets",
+]

@@ -1,0 +1,186 @@
+import os
+from typing import Any, Callable, Literal, Optional, Union
+
+import numpy as np
+import numpy.typing as npt
+
+from . import metrics as metrics
+
+__version__: str
+
+Setting = Literal["A", "B", "C", "D", "a", "b", "c", "d"]
+PathLike = Union[str, os.PathLike[str]]
+ProgressCallback = Callable[[float, str], Optional[bool]]
+"""progress(fraction in [0, 1], stage) -> False to cancel (None or True: go on)."""
+
+class Cancelled(Exception):
+    """Raised when the progress callback returned False; nothing was returned or written."""
+
+class Options:
+    """Every knob of the post-correction; the defaults are the paper's ("paper" preset)."""
+
+    setting: str
+    """Combination function "A".."D" (D: the paper's)."""
+    window: int
+    """Combination window side (odd, 1..63)."""
+    epochs: int
+    """Passes over the shuffled patch list (>= 0)."""
+    patch_size: int
+    """Training patch side (8..1024)."""
+    patch_stride: int
+    """Training patch grid spacing (>= 1)."""
+    batch_size: int
+    """Patches per Adam step (>= 1)."""
+    hidden_layers: int
+    """3x3 conv + ReLU layers before the output conv (0..64)."""
+    hidden_width: int
+    """Filters per hidden layer (1..256; multiples of 8 are fastest)."""
+    warmup_step: bool
+    """The official script's extra first Adam step on 16 random patches."""
+    learning_rate_scale: float
+    """lr = scale * sqrt(mean((yA - yB)^2 / 4))."""
+    seed: int
+    """Seed of the network initialisation and the patch shuffling."""
+    threads: int
+    """Worker threads (0: all cores)."""
+    deterministic: bool
+    """Output independent of the thread count (costs some speed)."""
+    @property
+    def preset(self) -> str:
+        """The preset these options started from."""
+    def __init__(
+        self,
+        preset: str = "paper",
+        *,
+        setting: Setting = ...,
+        window: int = ...,
+        epochs: int = ...,
+        patch_size: int = ...,
+        patch_stride: int = ...,
+        batch_size: int = ...,
+        hidden_layers: int = ...,
+        hidden_width: int = ...,
+        warmup_step: bool = ...,
+        learning_rate_scale: float = ...,
+        seed: int = ...,
+        threads: int = ...,
+        deterministic: bool = ...,
+    ) -> None:
+        """Options of `preset` with overrides (TypeError: bad name or type; ValueError: bad value)."""
+    def validate(self) -> None:
+        """Raises ValueError naming the first bad option."""
+    def to_dict(self) -> dict[str, Any]:
+        """{"preset": ..., "setting": ..., ...}; Options(**d) rebuilds them."""
+    def copy(self) -> Options: ...
+    def __copy__(self) -> Options: ...
+    def __deepcopy__(self, memo: Any) -> Options: ...
+    def __eq__(self, other: object) -> bool: ...
+
+def presets() -> dict[str, str]:
+    """The presets, fastest first: {name: what it trades}."""
+
+def preset(name: str) -> Options:
+    """The Options of preset `name` (ValueError for an unknown name)."""
+
+def correct(
+    noisy_a: npt.ArrayLike,
+    noisy_b: npt.ArrayLike,
+    denoised_a: npt.ArrayLike,
+    denoised_b: npt.ArrayLike,
+    *,
+    albedo_a: Optional[npt.ArrayLike] = None,
+    albedo_b: Optional[npt.ArrayLike] = None,
+    normal_a: Optional[npt.ArrayLike] = None,
+    normal_b: Optional[npt.ArrayLike] = None,
+    visibility_a: Optional[npt.ArrayLike] = None,
+    visibility_b: Optional[npt.ArrayLike] = None,
+    depth_a: Optional[npt.ArrayLike] = None,
+    depth_b: Optional[npt.ArrayLike] = None,
+    preset: str = "paper",
+    options: Optional[Options] = None,
+    progress: Optional[ProgressCallback] = None,
+    setting: Setting = ...,
+    window: int = ...,
+    epochs: int = ...,
+    patch_size: int = ...,
+    patch_stride: int = ...,
+    batch_size: int = ...,
+    hidden_layers: int = ...,
+    hidden_width: int = ...,
+    warmup_step: bool = ...,
+    learning_rate_scale: float = ...,
+    seed: int = ...,
+    threads: int = ...,
+    deterministic: bool = ...,
+) -> tuple[npt.NDArray[np.float32], dict[str, Any]]:
+    """Post-corrects one frame from its two halves; returns (H x W x 3 float32, report).
+
+    Colour, albedo and normal arrays are H x W x 3 or 4; visibility and depth H x W or
+    H x W x C. float32 is read in place (any strides); float16/float64 are converted. The GIL
+    is released; progress(fraction, stage) returning False raises Cancelled.
+    """
+
+def correct_files(
+    seed_a: Optional[PathLike],
+    seed_b: Optional[PathLike],
+    output: PathLike,
+    *,
+    preset: str = "paper",
+    options: Optional[Options] = None,
+    progress: Optional[ProgressCallback] = None,
+    setting: Setting = ...,
+    window: int = ...,
+    epochs: int = ...,
+    patch_size: int = ...,
+    patch_stride: int = ...,
+    batch_size: int = ...,
+    hidden_layers: int = ...,
+    hidden_width: int = ...,
+    warmup_step: bool = ...,
+    learning_rate_scale: float = ...,
+    seed: int = ...,
+    threads: int = ...,
+    deterministic: bool = ...,
+    view_layer: Optional[str] = None,
+    noisy_pass: Optional[str] = None,
+    denoised_pass: Optional[str] = None,
+    visibility_pass: Optional[str] = None,
+    use_depth: bool = False,
+    replace_combined: bool = False,
+    overwrite_input: bool = False,
+    reference: Optional[PathLike] = None,
+    report: Optional[PathLike] = None,
+    colorspace: Optional[str] = None,
+    preview: Optional[PathLike] = None,
+    preview_display: Optional[str] = None,
+    preview_view: Optional[str] = None,
+    verbose: bool = False,
+    noisy_a: Optional[PathLike] = None,
+    denoised_a: Optional[PathLike] = None,
+    albedo_a: Optional[PathLike] = None,
+    normal_a: Optional[PathLike] = None,
+    visibility_a: Optional[PathLike] = None,
+    depth_a: Optional[PathLike] = None,
+    noisy_b: Optional[PathLike] = None,
+    denoised_b: Optional[PathLike] = None,
+    albedo_b: Optional[PathLike] = None,
+    normal_b: Optional[PathLike] = None,
+    visibility_b: Optional[PathLike] = None,
+    depth_b: Optional[PathLike] = None,
+) -> dict[str, Any]:
+    """The `sspc` command's file route in-process (same passes, atomic write, same output).
+
+    Returns the --report document as a dict plus "notes". OSError for file problems,
+    ValueError for bad options, Cancelled when progress returned False.
+    """
+
+__all__ = [
+    "Cancelled",
+    "Options",
+    "__version__",
+    "correct",
+    "correct_files",
+    "metrics",
+    "preset",
+    "presets",
+]

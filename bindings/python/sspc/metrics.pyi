@@ -1,0 +1,15 @@
+import numpy.typing as npt
+
+def relmse(x: npt.ArrayLike, ref: npt.ArrayLike) -> float:
+    """Relative MSE: mean over pixels and RGB of (x - ref)^2 / (mean_rgb(ref)^2 + 1e-2)."""
+
+def mse(x: npt.ArrayLike, ref: npt.ArrayLike) -> float:
+    """Mean squared error over pixels and RGB."""
+
+def psnr(x: npt.ArrayLike, ref: npt.ArrayLike) -> float:
+    """PSNR in dB with peak 1."""
+
+def smape(x: npt.ArrayLike, ref: npt.ArrayLike) -> float:
+    """Symmetric MAPE: mean of |x - ref| / (|x| + |ref| + 1e-2)."""
+
+__all__ = ["relmse", "mse", "psnr", "smape"]

@@ -1,0 +1,22 @@
+#include "errors.hpp"
+
+namespace py = pybind11;
+
+namespace sspc::python {
+
+void raise_os_error(const std::string& message) {
+    PyErr_SetString(PyExc_OSError, message.c_str());
+    throw py::error_already_set();
+}
+
+void register_errors(py::module_& m) {
+    py::exception<CancelledError>& cancelled =
+        py::register_exception<CancelledError>(m, "Cancelled", PyExc_Exception);
+    cancelled.attr("__module__") = "sspc";
+    cancelled.attr("__doc__") =
+        "Raised by correct() and correct_files() when the progress callback returned False.\n"
+        "Nothing is returned or written then. (Ctrl-C cancels too, but raises\n"
+        "KeyboardInterrupt.)";
+}
+
+}  // namespace sspc::python

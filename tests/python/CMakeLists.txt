@@ -1,0 +1,29 @@
+# Tests of the sspc Python module (pytest), one ctest test per file, labelled "python". They run
+# the interpreter the module was built for against the build tree's copy (<build>/python).
+get_target_property(python sspc_python SSPC_PYTHON_EXECUTABLE)
+get_target_property(python_dir sspc_python SSPC_PYTHON_BUILD_DIR)
+execute_process(COMMAND ${python} -c "import numpy, pytest"
+    RESULT_VARIABLE missing OUTPUT_QUIET ERROR_QUIET)
+if(missing)
+    message(WARNING "${python} lacks numpy or pytest (Debian: python3-numpy python3-pytest): "
+                    "the Python tests are not registered")
+    return()
+endif()
+
+set(environment
+    PYTHONPATH=${python_dir}
+    PYTHONDONTWRITEBYTECODE=1  # no __pycache__ in the source tree
+    SSPC_EXAMPLE_DATA=${CMAKE_CURRENT_SOURCE_DIR}/../../examples/data)
+if(TARGET sspc_cli)
+    list(APPEND environment SSPC_CLI=$<TARGET_FILE:sspc_cli>)
+endif()
+
+file(GLOB test_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.py)
+foreach(file IN LISTS test_files)
+    get_filename_component(name ${file} NAME_WE)
+    add_test(NAME python.${name}
+        COMMAND ${CMAKE_COMMAND} -E env ${environment}
+                ${python} -m pytest -q -p no:cacheprovider ${file}
+        WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties(python.${name} PROPERTIES LABELS python TIMEOUT 300)
+endforeach()

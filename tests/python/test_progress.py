@@ -1,0 +1,144 @@
+"""The progress callback: increasing fractions on the calling thread, cancellation by returning
+False, exceptions raised in it, and Ctrl-C (KeyboardInterrupt) during a correction."""
+
+import os
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import sspc
+from conftest import make_frame, run
+
+
+def test_fractions_increase_from_0_to_1_with_stage_names(frame):
+    calls = []
+    run(frame, epochs=3, patch_size=16, patch_stride=16,
+        progress=lambda fraction, stage: calls.append((fraction, stage)))
+    fractions = [f for f, _ in calls]
+    assert len(calls) >= 6
+    assert fractions[0] == 0.0 and fractions[-1] == 1.0
+    assert all(a <= b for a, b in zip(fractions, fractions[1:])), fractions
+    assert len(set(fractions)) >= 5  # they really move
+    stages = [s for _, s in calls]
+    assert stages[0] == "training" and stages[-1] == "done"
+    assert "warm-up" in stages and "epoch 3/3" in stages and "inference" in stages
+    assert all(isinstance(s, str) for s in stages)
+
+
+def test_callback_runs_on_the_calling_thread(frame):
+    idents = set()
+    caller = {}
+
+    def work():
+        caller["ident"] = threading.get_ident()
+        run(frame, progress=lambda fraction, stage: idents.add(threading.get_ident()))
+
+    work()
+    assert idents == {threading.get_ident()}
+    idents.clear()
+    worker = threading.Thread(target=work)
+    worker.start()
+    worker.join()
+    assert idents == {caller["ident"]} and caller["ident"] != threading.get_ident()
+
+
+def test_none_and_true_continue(frame):
+    reference, _ = run(frame)
+    for answer in (None, True, 1):
+        image, _ = run(frame, progress=lambda fraction, stage, a=answer: a)
+        assert np.array_equal(image, reference)
+
+
+def test_returning_false_cancels_at_once(frame):
+    calls = []
+
+    def stop(fraction, stage):
+        calls.append(stage)
+        return False
+
+    with pytest.raises(sspc.Cancelled, match="cancelled"):
+        run(frame, epochs=50, progress=stop)
+    assert calls == ["training"]  # no call after the one that cancelled
+
+
+def test_cancelling_a_long_run_midway_is_prompt():
+    frame = make_frame(64, 64)
+    started = time.perf_counter()
+    calls = []
+
+    def stop_after_a_few(fraction, stage):
+        calls.append(fraction)
+        return len(calls) < 5
+
+    with pytest.raises(sspc.Cancelled):
+        run(frame, epochs=100_000, patch_size=16, patch_stride=16, progress=stop_after_a_few)
+    assert len(calls) == 5
+    assert time.perf_counter() - started < 30  # 100000 epochs would take hours
+
+
+def test_cancelled_is_an_exception_of_the_sspc_module():
+    assert issubclass(sspc.Cancelled, Exception)
+    assert not issubclass(sspc.Cancelled, (ValueError, OSError))
+    assert sspc.Cancelled.__module__ == "sspc"
+
+
+def test_an_exception_in_the_callback_cancels_and_propagates(frame):
+    class Boom(RuntimeError):
+        pass
+
+    calls = []
+
+    def explode(fraction, stage):
+        calls.append(stage)
+        if len(calls) == 2:
+            raise Boom("from the callback")
+
+    with pytest.raises(Boom, match="from the callback"):
+        run(frame, epochs=50, progress=explode)
+    assert len(calls) == 2
+
+
+def test_keyboard_interrupt_raised_in_the_callback_propagates(frame):
+    def interrupt(fraction, stage):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run(frame, epochs=50, progress=interrupt)
+
+
+def send_sigint_soon(delay):
+    """SIGINT to this process after `delay` seconds, from another thread (as Ctrl-C would)."""
+    timer = threading.Timer(delay, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    return timer
+
+
+def test_ctrl_c_cancels_a_run_with_a_callback_and_raises_keyboard_interrupt():
+    frame = make_frame(64, 64)
+    calls = []
+
+    def arm_on_first_call(fraction, stage):
+        if not calls:
+            send_sigint_soon(0.2)  # arrives while the engine computes, GIL released
+        calls.append(stage)
+
+    started = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        run(frame, epochs=100_000, patch_size=16, patch_stride=16, progress=arm_on_first_call)
+    assert time.perf_counter() - started < 30
+    assert len(calls) >= 1
+
+
+def test_ctrl_c_cancels_a_run_without_a_callback():
+    frame = make_frame(64, 64)
+    started = time.perf_counter()
+    timer = send_sigint_soon(0.3)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            run(frame, epochs=100_000, patch_size=16, patch_stride=16)
+    finally:
+        timer.join()
+    assert 0.25 < time.perf_counter() - started < 30
