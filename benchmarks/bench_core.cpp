@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -21,7 +22,8 @@
 namespace sspc::bench {
 namespace {
 
-constexpr const char* kFormulas = R"(FLOP counts (an FMA counts 2; exp and log count 20 each, the size of Highway's
+constexpr const char* kFormulas =
+    R"(FLOP counts (an FMA counts 2; exp and log count 20 each, the size of Highway's
 polynomials):
   combination   pixels * (window^2 - 1) * f,  f = combination_flops_per_neighbour(layout, train)
                 (setting D, all features: forward f = 117, training f = 175)
@@ -66,8 +68,8 @@ void BM_Combination(benchmark::State& state) {
     std::vector<float> out(size_t(std::max(3, layout.count)) * 256 * 256);
     for (auto _ : state) {
         if (train)
-            benchmark::DoNotOptimize(combine_train(out.data(), a, b, layout, window, region,
-                                                   params.data(), 1e-5f));
+            benchmark::DoNotOptimize(
+                combine_train(out.data(), a, b, layout, window, region, params.data(), 1e-5f));
         else
             combine(out.data(), a, layout, window, region, params.data());
         benchmark::ClobberMemory();
@@ -79,8 +81,8 @@ void BM_Combination(benchmark::State& state) {
     state.counters["GFLOP/s"] =
         benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
     state.counters["peak_GFLOP/s"] = peak() * 1e-9;
-    state.SetLabel(std::string("setting ") + setting_name(setting) + (train ? " train" : " forward") +
-                   " " + combination_simd_target());
+    state.SetLabel(std::string("setting ") + setting_name(setting) +
+                   (train ? " train" : " forward") + " " + combination_simd_target());
 }
 BENCHMARK(BM_Combination)
     ->ArgsProduct({{0, 1, 2, 3}, {7, 11, 15, 19}, {0, 1}})
@@ -92,7 +94,8 @@ BENCHMARK(BM_Combination)
 
 // One Adam step's network work: forward, backward, update, on 2 * batch patches.
 void BM_NetworkTrainingStep(benchmark::State& state) {
-    const int layers = int(state.range(0)), width = int(state.range(1)), batch = int(state.range(2));
+    const int layers = int(state.range(0)), width = int(state.range(1)),
+              batch = int(state.range(2));
     const int patch = 128, inputs = 13, outputs = 15;
     ParameterNetwork net(inputs, outputs, layers, width, 1);
     const int n = 2 * batch;
@@ -124,40 +127,53 @@ void BM_NetworkInference(benchmark::State& state) {
     ParameterNetwork net(13, 15, 8, 16, 1);
     std::vector<float> input(size_t(2) * net.padded_inputs() * side * side, 0.5f);
     for (auto _ : state) benchmark::DoNotOptimize(net.forward(input.data(), 2, side, side, false));
-    state.counters["GFLOP/s"] = benchmark::Counter(2.0 * 2 * side * side * net.macs_per_pixel() * 1e-9,
-                                                   benchmark::Counter::kIsIterationInvariantRate);
+    state.counters["GFLOP/s"] =
+        benchmark::Counter(2.0 * 2 * side * side * net.macs_per_pixel() * 1e-9,
+                           benchmark::Counter::kIsIterationInvariantRate);
     state.counters["peak_GFLOP/s"] = peak() * 1e-9;
 }
 BENCHMARK(BM_NetworkInference)->Arg(256)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // ---- whole corrections of the 256x256 scenes ------------------------------------------------
 
-void BM_CorrectScene(benchmark::State& state, const std::string& scene, const std::string& preset_name) {
-    const std::string dir = scene_data_dir();
-    SceneFrame frame;
+// Loads a scene, runs correct() in the benchmark loop and sets the "relMSE" counter;
+// false (and the benchmark skipped with the message) when loading or correcting failed.
+bool run_scene(benchmark::State& state, const std::string& scene, const std::string& spp, bool nfor,
+               const Options& options, SceneFrame& frame, Report& report) {
     std::string error;
-    if (!load_scene(dir, scene, "128", frame, error)) {
+    if (!load_scene(scene_data_dir(), scene, spp, frame, error, nfor)) {
         state.SkipWithError(error.c_str());
-        return;
+        return false;
     }
-    const Options options = *preset(preset_name);
     std::vector<float> out(size_t(frame.width) * frame.height * 3);
-    Report report;
+    const MutableImageView dst =
+        MutableImageView::interleaved(out.data(), frame.width, frame.height, 3);
     for (auto _ : state) {
-        const Status s = correct(MutableImageView::interleaved(out.data(), frame.width, frame.height, 3),
-                                 frame.inputs(), options, &report);
-        if (!s) state.SkipWithError(s.message.c_str());
+        const Status s = correct(dst, frame.inputs(), options, &report);
+        if (!s) {
+            state.SkipWithError(s.message.c_str());
+            return false;
+        }
     }
+    state.counters["relMSE"] = relmse(dst, frame.reference_view());
+    return true;
+}
+
+void BM_CorrectScene(benchmark::State& state, const std::string& scene,
+                     const std::string& preset_name) {
+    const Options options = *preset(preset_name);
+    SceneFrame frame;
+    Report report;
+    if (!run_scene(state, scene, "128", false, options, frame, report)) return;
     for (const auto& [stage, seconds] : report.timings) state.counters[stage + " (s)"] = seconds;
     state.counters["total (s)"] = report.total_seconds;
-    state.counters["relMSE"] = relmse(ImageView::interleaved(out.data(), frame.width, frame.height, 3),
-                                      frame.reference_view());
     state.counters["relMSE denoised"] = frame.denoised_relmse();
 
     // Achieved rates of the two heavy stages, from the analytic FLOP counts above.
     const ParamLayout layout = ParamLayout::make(options.setting, frame.features());
     const double window_pixels = double(options.window) * options.window - 1;
-    const double step_pixels = 2.0 * std::min(options.batch_size, 16) * options.patch_size * options.patch_size;
+    const double step_pixels =
+        2.0 * std::min(options.batch_size, 16) * options.patch_size * options.patch_size;
     const double steps = report.adam_steps;
     double combination_seconds = 0, network_seconds = 0;
     for (const auto& [stage, seconds] : report.timings) {
@@ -171,18 +187,46 @@ void BM_CorrectScene(benchmark::State& state, const std::string& scene, const st
     const int w = options.hidden_width, l = options.hidden_layers;
     const double m0 = 9.0 * report.network_inputs * (l > 0 ? w : report.network_outputs);
     const double m = l > 0 ? m0 + 9.0 * ((l - 1) * w * w + w * report.network_outputs) : m0;
-    const double network_flops = steps * 2 * step_pixels * (2 * m + (m - m0)) + image_pixels * 2 * m;
+    const double network_flops =
+        steps * 2 * step_pixels * (2 * m + (m - m0)) + image_pixels * 2 * m;
     state.counters["combination GFLOP/s"] = combination_flops / combination_seconds * 1e-9;
     state.counters["network GFLOP/s"] = network_flops / network_seconds * 1e-9;
     state.counters["peak GFLOP/s"] = peak() * 1e-9;
     state.SetLabel(scene + " 128spp bilateral, " + preset_name);
 }
 
+// The paper preset's accuracy per scene, budget, denoiser and training seed, to compare with
+// ../shared/data/TARGETS.md (benchmarks/accuracy_table.py averages the seeds).
+void BM_Accuracy(benchmark::State& state, const std::string& scene, const std::string& spp,
+                 bool nfor, int seed) {
+    Options options = *preset("paper");
+    options.seed = std::uint64_t(seed);
+    SceneFrame frame;
+    Report report;
+    if (!run_scene(state, scene, spp, nfor, options, frame, report)) return;
+    state.counters["relMSE denoised"] = frame.denoised_relmse();
+    state.counters["relMSE noisy"] = frame.noisy_relmse();
+    state.counters["total (s)"] = report.total_seconds;
+}
+
 void register_scenes() {
     for (const char* scene : {"cornell", "dof_monkeys", "glossy_interior", "volume"})
+        for (const char* spp : {"128", "32"})
+            for (bool nfor : {false, true})
+                for (int seed : {0, 1, 2})
+                    benchmark::RegisterBenchmark(
+                        ("BM_Accuracy/" + std::string(scene) + "/" + spp + "/" +
+                         (nfor ? "nfor" : "bilateral") + "/seed:" + std::to_string(seed))
+                            .c_str(),
+                        [=](benchmark::State& s) { BM_Accuracy(s, scene, spp, nfor, seed); })
+                        ->Iterations(1)
+                        ->Unit(benchmark::kSecond)
+                        ->UseRealTime();
+    for (const char* scene : {"cornell", "dof_monkeys", "glossy_interior", "volume"})
         for (const char* p : {"paper", "balanced", "fast"})
-            benchmark::RegisterBenchmark(("BM_CorrectScene/" + std::string(scene) + "/" + p).c_str(),
-                                         [scene, p](benchmark::State& s) { BM_CorrectScene(s, scene, p); })
+            benchmark::RegisterBenchmark(
+                ("BM_CorrectScene/" + std::string(scene) + "/" + p).c_str(),
+                [scene, p](benchmark::State& s) { BM_CorrectScene(s, scene, p); })
                 ->Iterations(1)
                 ->Unit(benchmark::kSecond)
                 ->UseRealTime();
@@ -197,8 +241,9 @@ int main(int argc, char** argv) {
     sspc::bench::register_scenes();
     benchmark::Initialize(&argc, argv);
     if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-    std::fprintf(stderr, "FP32 peak (FMA kernel, %d threads, %s): %.1f GFLOP/s\n", omp_get_max_threads(),
-                sspc::bench::peak_flops_target(), sspc::bench::peak() * 1e-9);
+    std::fprintf(stderr, "FP32 peak (FMA kernel, %d threads, %s): %.1f GFLOP/s\n",
+                 omp_get_max_threads(), sspc::bench::peak_flops_target(),
+                 sspc::bench::peak() * 1e-9);
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
     return 0;

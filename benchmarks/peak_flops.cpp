@@ -20,7 +20,8 @@ double FmaLoop(long iterations, float* sink) {
     const auto m = hn::Set(d, 0.999999f), c = hn::Set(d, 1e-7f);
     auto a0 = hn::Set(d, 1.0f), a1 = hn::Set(d, 1.1f), a2 = hn::Set(d, 1.2f), a3 = hn::Set(d, 1.3f);
     auto a4 = hn::Set(d, 1.4f), a5 = hn::Set(d, 1.5f), a6 = hn::Set(d, 1.6f), a7 = hn::Set(d, 1.7f);
-    auto a8 = hn::Set(d, 1.8f), a9 = hn::Set(d, 1.9f), a10 = hn::Set(d, 2.0f), a11 = hn::Set(d, 2.1f);
+    auto a8 = hn::Set(d, 1.8f), a9 = hn::Set(d, 1.9f), a10 = hn::Set(d, 2.0f),
+         a11 = hn::Set(d, 2.1f);
     for (long i = 0; i < iterations; ++i) {
         a0 = hn::MulAdd(a0, m, c), a1 = hn::MulAdd(a1, m, c), a2 = hn::MulAdd(a2, m, c);
         a3 = hn::MulAdd(a3, m, c), a4 = hn::MulAdd(a4, m, c), a5 = hn::MulAdd(a5, m, c);
@@ -59,7 +60,8 @@ double measure_peak_flops(int threads, double seconds) {
 #pragma omp atomic
             sink += local;
         }
-        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         if (s < seconds / 3) {  // too short to time: grow and retry
             iterations *= 2;
             --attempt;
