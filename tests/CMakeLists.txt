@@ -23,3 +23,9 @@ endif()
 if(TARGET sspc_python)
     add_subdirectory(python)
 endif()
+
+# The Blender add-on's tests: only where Blender is installed and the Python module is built.
+find_program(SSPC_BLENDER_EXECUTABLE blender)
+if(SSPC_BLENDER_EXECUTABLE AND TARGET sspc_python)
+    add_subdirectory(blender)
+endif()

@@ -1,0 +1,51 @@
+"""Self-Supervised Post-Correction (sspc) for Blender.
+
+Renders a frame as two halves (two Cycles seeds, half the samples each) with Denoising Data
+passes, takes the denoiser output the scene already uses (Cycles' denoiser or the
+compositor), and runs the `sspc` Python module on the pair in a background thread. The
+corrected image is written as the pass <ViewLayer>.SSPC of a multilayer EXR that also holds
+every pass of seed A.
+
+The add-on needs the `sspc` Python module (bindings/ of this repository). It is found on
+sys.path (PYTHONPATH, or installed into Blender's Python) or in the folder named in the
+add-on's preferences ("sspc Module Folder"), which is then put on sys.path.
+
+The package may live under any folder name except `sspc` (that is the module's name).
+"""
+
+bl_info = {
+    "name": "Self-Supervised Post-Correction (sspc)",
+    "author": "sspc developers",
+    "version": (0, 1, 0),
+    "blender": (3, 4, 0),
+    "location": "Properties > View Layer > Self-Supervised Post-Correction; Render menu",
+    "description": "Removes the denoiser's bias from Cycles renders by self-supervised "
+                   "post-correction (Back et al., SIGGRAPH 2022)",
+    "category": "Render",
+    "support": "COMMUNITY",
+}
+
+from . import backend, jobs, operators, pipeline, properties, runner, ui
+
+if "_loaded" in globals():  # script reload: pick up edited submodules
+    import importlib
+
+    for _m in (backend, pipeline, jobs, runner, properties, ui, operators):
+        importlib.reload(_m)
+_loaded = True
+
+
+_modules = (properties, operators, ui)
+
+
+def register():
+    for m in _modules:
+        m.register()
+    # Make a module folder named in the preferences importable right away.
+    backend.apply_preferences()
+
+
+def unregister():
+    jobs.cancel_all()
+    for m in reversed(_modules):
+        m.unregister()

@@ -1,0 +1,195 @@
+"""Command-line entry of the sspc add-on, for render farms and scripts.
+
+    blender -b scene.blend -P blender_addon/cli.py -- --frames 1-10 [options]
+    blender -b -P blender_addon/cli.py -- --seed-a A.exr --seed-b B.exr -o OUT.exr [options]
+
+The first form renders each frame twice (two seeds, half the samples each), post-corrects it
+and writes one multilayer EXR per frame to the scene's output path (or --output), numbered
+like Blender's own output; frames whose output exists are skipped unless --overwrite, so a
+killed job resumes where it stopped. The second corrects two existing seed files.
+
+Options left out keep the scene's add-on settings (Properties > View Layer >
+Self-Supervised Post-Correction, saved in the .blend). Uses the enabled add-on when there is
+one, else imports this folder as a package. Exit status: 0 done, 1 error, 2 usage error,
+130 cancelled (Ctrl-C).
+"""
+
+import argparse
+import importlib
+import os
+import sys
+
+import bpy
+
+
+def load_addon():
+    """The add-on package: the enabled one, else this folder imported and registered."""
+    if hasattr(bpy.types, "SSPC_OT_render_frame"):
+        for mod in list(sys.modules.values()):
+            info = getattr(mod, "bl_info", None)
+            if (isinstance(info, dict) and info.get("name", "").endswith("(sspc)")
+                    and hasattr(mod, "runner")):
+                return mod
+    here = os.path.dirname(os.path.abspath(__file__))
+    parent, name = os.path.split(here)
+    if name == "sspc":
+        raise SystemExit("sspc: error: the add-on folder must not be named 'sspc' (that is "
+                         "the Python module's name); rename it, e.g. to sspc_blender")
+    if parent not in sys.path:
+        sys.path.insert(0, parent)
+    pkg = importlib.import_module(name)
+    pkg.register()
+    return pkg
+
+
+def parse_frames(spec):
+    frames = []
+    for part in spec.split(","):
+        part = part.strip()
+        if not part:
+            continue
+        step = 1
+        if ":" in part:
+            part, step_text = part.split(":", 1)
+            step = int(step_text)
+            if step < 1:
+                raise ValueError("step must be >= 1")
+        if "-" in part[1:]:
+            i = part.index("-", 1)
+            start, end = int(part[:i]), int(part[i + 1:])
+            if end < start:
+                raise ValueError("empty range %s" % part)
+            frames += range(start, end + 1, step)
+        else:
+            frames.append(int(part))
+    if not frames:
+        raise ValueError("no frames")
+    seen = set()
+    return [f for f in frames if not (f in seen or seen.add(f))]
+
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(
+        prog="blender -b FILE.blend -P blender_addon/cli.py --",
+        description="Render post-corrected frames (or correct two seed files) with sspc.")
+    p.add_argument("--frames", metavar="LIST",
+                   help="frames to render, e.g. 1-10, 5, 1,3,7-9 or 1-100:10 "
+                        "(default: the scene's current frame)")
+    p.add_argument("--scene", help="scene name (default: the active scene)")
+    p.add_argument("--view-layer", help="view layer to correct (default: the active one)")
+    p.add_argument("--output", metavar="PATTERN",
+                   help="output path pattern ('#' for frame digits; default: the scene's "
+                        "render output path)")
+    p.add_argument("--overwrite", action="store_true",
+                   help="redo frames whose output exists (default: skip them)")
+    p.add_argument("--keep-seeds", action="store_true",
+                   help="keep the two seed renders beside each output")
+    g = p.add_argument_group("correction (default: the scene's add-on settings)")
+    g.add_argument("--preset", choices=("fast", "balanced", "paper"))
+    g.add_argument("--epochs", type=int)
+    g.add_argument("--window", type=int)
+    g.add_argument("--setting", choices=("A", "B", "C", "D"))
+    g.add_argument("--visibility-pass", choices=("none", "AO"))
+    g.add_argument("--use-depth", action="store_true")
+    g.add_argument("--replace-combined", action="store_true",
+                   help="also write the result into <ViewLayer>.Combined")
+    g.add_argument("--threads", type=int, help="correction threads (0: all cores)")
+    g.add_argument("--seed", type=int, help="training seed (0: the module's default)")
+    g.add_argument("--module-path", metavar="DIR",
+                   help="folder holding the sspc Python package (e.g. <build>/python)")
+    f = p.add_argument_group("existing seed files instead of rendering")
+    f.add_argument("--seed-a", metavar="A.exr")
+    f.add_argument("--seed-b", metavar="B.exr")
+    f.add_argument("-o", "--corrected", metavar="OUT.exr",
+                   help="the corrected EXR (with --seed-a/--seed-b)")
+    args = p.parse_args(argv)
+    files = (args.seed_a, args.seed_b, args.corrected)
+    if any(files) and not all(files):
+        p.error("--seed-a, --seed-b and -o go together")
+    if all(files) and args.frames:
+        p.error("--frames renders; it does not go with --seed-a/--seed-b")
+    if args.frames:
+        try:
+            args.frame_list = parse_frames(args.frames)
+        except ValueError as e:
+            p.error("--frames %s: %s" % (args.frames, e))
+    else:
+        args.frame_list = None
+    return args
+
+
+def apply_settings(settings, args):
+    if args.preset:
+        settings.preset = args.preset.upper()
+    if args.epochs is not None or args.window is not None or args.setting:
+        eff = settings.effective()
+        settings.use_custom = True
+        settings.epochs = eff["epochs"] if args.epochs is None else args.epochs
+        settings.window = eff["window"] if args.window is None else args.window
+        settings.setting = args.setting or eff["setting"]
+    if args.visibility_pass:
+        settings.visibility_pass = "AO" if args.visibility_pass == "AO" else "NONE"
+    if args.use_depth:
+        settings.use_depth = True
+    if args.replace_combined:
+        settings.output_mode = "REPLACE_COMBINED"
+    if args.threads is not None:
+        settings.threads = args.threads
+    if args.seed is not None:
+        settings.training_seed = args.seed
+    if args.output:
+        settings.output_path = args.output
+    if args.overwrite:
+        settings.overwrite = True
+    if args.keep_seeds:
+        settings.keep_seeds = True
+    settings.load_image = False  # nothing to show in background mode
+
+
+def main(argv):
+    args = parse_args(argv)
+    addon = load_addon()
+    if args.module_path:
+        addon.backend.add_folder(args.module_path)
+        addon.backend.forget()
+    scene = bpy.data.scenes.get(args.scene) if args.scene else bpy.context.scene
+    if scene is None:
+        print("sspc: error: no scene %r" % args.scene, file=sys.stderr)
+        return 1
+    if args.view_layer:
+        view_layer = scene.view_layers.get(args.view_layer)
+        if view_layer is None:
+            print("sspc: error: scene %s has no view layer %r" % (scene.name, args.view_layer),
+                  file=sys.stderr)
+            return 1
+    else:
+        view_layer = (bpy.context.view_layer if bpy.context.scene == scene
+                      else scene.view_layers[0])
+    apply_settings(scene.sspc, args)
+    try:
+        if args.seed_a:
+            run = addon.runner.FilesRun(scene, args.seed_a, args.seed_b, args.corrected,
+                                        args.view_layer or "")
+        else:
+            frames = args.frame_list or [scene.frame_current]
+            run = addon.runner.FramesRun(scene, view_layer, frames,
+                                         overwrite=scene.sspc.overwrite)
+        summary = run.run_to_end()
+    except (addon.pipeline.SSPCError, addon.backend.ModuleMissing) as e:
+        print("sspc: error: %s" % e, file=sys.stderr, flush=True)
+        return 1
+    except KeyboardInterrupt:
+        print("sspc: interrupted; nothing written for the current frame", file=sys.stderr)
+        return 130
+    return 130 if summary.cancelled else 0
+
+
+if __name__ == "__main__":
+    _argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    try:
+        _code = main(_argv)
+    except SystemExit as _e:  # argparse: usage errors (2), --help (0)
+        _code = _e.code if isinstance(_e.code, int) else (1 if _e.code else 0)
+        if isinstance(_e.code, str):
+            print(_e.code, file=sys.stderr)
+    sys.exit(_code)  # Blender exits with this status

@@ -1,0 +1,215 @@
+"""A run of the add-on, frame by frame: step() does the next piece of work.
+
+The operators drive a run from a modal timer in the UI (the correction runs in a worker
+thread, the scene is restored before it starts, so Blender stays usable), and to the end in
+one go in background mode, the command-line entry and scripts (progress printed).
+"""
+
+import collections
+import os
+
+from . import backend, jobs, pipeline
+from .pipeline import SSPCError
+
+RUNNING, FINISHED = "RUNNING", "FINISHED"
+
+
+def _failure(what, error):
+    if isinstance(error, SSPCError):
+        return error
+    return SSPCError("%s failed: %s" % (what, error))
+
+
+class _Run:
+    def __init__(self, settings):
+        self.settings = settings
+        self.module = None  # subclasses check their inputs first, then load_module()
+        self.summary = pipeline.Summary()
+        pipeline.last_summary = self.summary
+        self.job = None
+        self.plan = None
+        self.cancel_requested = False
+        self.log = jobs.log
+
+    def load_module(self):
+        self.module = backend.get()
+
+    # -- for the status bar
+
+    def status_text(self):
+        if self.job is not None:
+            return self.job.status_text()
+        return "SSPC: working ..."
+
+    @property
+    def fraction(self):
+        return self.job.fraction if self.job is not None else 0.0
+
+    # -- control
+
+    def cancel(self):
+        self.cancel_requested = True
+        if self.job is not None:
+            self.job.cancel()
+
+    def abort(self):
+        """Stops everything now (error, add-on disabled): waits for the worker, cleans up."""
+        self.cancel()
+        if self.job is not None:
+            self.job.join(30.0)
+            self.job = None
+        if self.plan is not None:
+            self.plan.cleanup()
+            self.plan = None
+
+    def run_to_end(self):
+        """Everything in the calling thread (background mode)."""
+        try:
+            while self.step(sync=True) != FINISHED:
+                pass
+        except BaseException:
+            self.abort()
+            raise
+        return self.summary
+
+    def _start_job(self, seed_a, seed_b, output, options, label, sync):
+        self.job = jobs.CorrectionJob(self.module, seed_a, seed_b, output, options, label)
+        if self.cancel_requested:
+            self.job.cancel()
+        if sync:
+            self.job.run(print_progress=True)
+        else:
+            self.job.start()
+
+    def _take_job(self, what):
+        """The finished job's outcome: True when it wrote its output."""
+        job, self.job = self.job, None
+        if job.cancelled:
+            self.summary.cancelled = True
+            self.log("%s cancelled; nothing written" % what)
+            return False
+        if job.error is not None:
+            if isinstance(job.error, KeyboardInterrupt):
+                raise job.error
+            raise _failure("Correction of %s" % what, job.error)
+        self.log("%s corrected in %.1f s: %s" % (what, job.seconds, job.output))
+        return True
+
+
+class FramesRun(_Run):
+    """Render two seeds per frame, correct, write the EXR; frames whose output exists are
+    skipped unless overwrite."""
+
+    def __init__(self, scene, view_layer, frames, overwrite=None):
+        super().__init__(scene.sspc)
+        self.scene = scene
+        self.view_layer = view_layer
+        self.overwrite = self.settings.overwrite if overwrite is None else bool(overwrite)
+        self.route = pipeline.choose_route(scene, view_layer)
+        self.summary.route = self.route.text
+        self.options = pipeline.correction_options(self.settings, view_layer.name)
+        self.queue = collections.deque(frames)
+        self.frames = list(frames)
+        self.load_module()
+        self.log("denoiser: %s" % self.route.text)
+
+    def status_text(self):
+        text = super().status_text()
+        if len(self.frames) > 1:
+            done = len(self.summary.written) + len(self.summary.skipped)
+            text += " (frame %d of %d)" % (min(done + 1, len(self.frames)), len(self.frames))
+        return text
+
+    def step(self, sync=False):
+        if self.job is not None:
+            if not self.job.done:
+                return RUNNING
+            self._finish_frame()
+        while self.queue and not self.cancel_requested:
+            frame = self.queue.popleft()
+            output = pipeline.output_path(self.scene, self.settings, frame)
+            if os.path.exists(output) and not self.overwrite:
+                self.summary.skipped.append((frame, output))
+                self.log("frame %d: %s exists, skipped" % (frame, output))
+                continue
+            self.plan = pipeline.FramePlan(frame, output, self.route, self.view_layer.name)
+            try:
+                pipeline.render_seeds(self.scene, self.view_layer, self.settings, self.plan,
+                                      log=self.log)
+                self._start_job(self.plan.seed_a, self.plan.seed_b, output, self.options,
+                                "frame %d" % frame, sync)
+            except BaseException:
+                self.abort()
+                raise
+            if sync:
+                self._finish_frame()
+            return RUNNING
+        self._complete()
+        return FINISHED
+
+    def _finish_frame(self):
+        plan = self.plan
+        try:
+            if self._take_job("frame %d" % plan.frame):
+                self.summary.written.append((plan.frame, plan.output))
+                if self.settings.keep_seeds:
+                    plan.keep_seeds()
+            else:
+                self.queue.clear()
+        finally:
+            plan.cleanup()
+            self.plan = None
+
+    def _complete(self):
+        if self.summary.written:
+            pipeline.load_result(self.scene, self.settings, self.summary.written[-1][1],
+                                 self.view_layer.name)
+        self.log(self.summary.text())
+
+
+class FilesRun(_Run):
+    """Correct two existing seed files (renders made elsewhere)."""
+
+    def __init__(self, scene, seed_a, seed_b, output, view_layer=""):
+        super().__init__(scene.sspc)
+        self.scene = scene
+        for name, path in (("Seed A", seed_a), ("Seed B", seed_b), ("Output", output)):
+            if not path.strip():
+                raise SSPCError("%s: no file given" % name)
+        self.seed_a = os.path.abspath(bpy_abspath(seed_a))
+        self.seed_b = os.path.abspath(bpy_abspath(seed_b))
+        self.output = os.path.abspath(bpy_abspath(output))
+        for name, path in (("Seed A", self.seed_a), ("Seed B", self.seed_b)):
+            if not os.path.isfile(path):
+                raise SSPCError("%s: no such file %s" % (name, path))
+        self.view_layer = view_layer or None
+        self.options = pipeline.correction_options(self.settings, self.view_layer)
+        self._started = False
+        self.load_module()
+
+    def step(self, sync=False):
+        if self.job is not None:
+            if not self.job.done:
+                return RUNNING
+            if self._take_job(os.path.basename(self.output)):
+                self.summary.written.append((None, self.output))
+                pipeline.load_result(self.scene, self.settings, self.output,
+                                     self.view_layer or "")
+            self.log(self.summary.text())
+            return FINISHED
+        if self._started or self.cancel_requested:
+            return FINISHED
+        self._started = True
+        out_dir = os.path.dirname(self.output)
+        try:
+            os.makedirs(out_dir, exist_ok=True)
+        except OSError as e:
+            raise SSPCError("Cannot create the output folder %s: %s" % (out_dir, e))
+        self._start_job(self.seed_a, self.seed_b, self.output, self.options,
+                        os.path.basename(self.output), sync)
+        return self.step(sync) if sync else RUNNING
+
+
+def bpy_abspath(path):
+    import bpy
+    return bpy.path.abspath(path)

@@ -1,0 +1,178 @@
+"""The panel (Properties > View Layer), the Render menu entries and the status bar progress."""
+
+import bpy
+
+from . import backend, pipeline
+
+active_runs = []  # runs driven by a modal operator (the status bar shows them)
+
+
+def add_run(run):
+    active_runs.append(run)
+
+
+def remove_run(run):
+    if run in active_runs:
+        active_runs.remove(run)
+
+
+def redraw_status(context):
+    """Redraws the status bar (a global area, not in screen.areas) and the Properties
+    editors (the panel lists running corrections)."""
+    context = context or bpy.context
+    workspace = getattr(context, "workspace", None)
+    if workspace is not None and hasattr(workspace, "status_text_set_internal"):
+        try:
+            workspace.status_text_set_internal(None)  # clears no text of ours; redraws
+        except (RuntimeError, TypeError):
+            pass
+    for window in context.window_manager.windows:
+        for area in window.screen.areas:
+            if area.type == "PROPERTIES":
+                area.tag_redraw()
+
+
+def _text_bar(fraction, width=20):
+    filled = int(round(max(0.0, min(1.0, fraction)) * width))
+    return "[" + "|" * filled + "." * (width - filled) + "]"
+
+
+def draw_status(self, context):
+    """Appended to the status bar: a progress bar per running correction, Esc cancels."""
+    if not active_runs:
+        return
+    layout = self.layout
+    for run in active_runs:
+        text = run.status_text() + "  (Esc: cancel)"
+        row = layout.row(align=True)
+        if hasattr(row, "progress"):  # Blender 4.0+
+            row.progress(factor=run.fraction, type="BAR", text=text)
+        else:
+            row.label(text="%s %s" % (_text_bar(run.fraction), text), icon="RENDER_RESULT")
+        row.operator("sspc.cancel", text="", icon="CANCEL", emboss=False)
+
+
+def draw_render_menu(self, context):
+    settings = getattr(context.scene, "sspc", None)
+    if settings is None or not settings.enabled:
+        return
+    layout = self.layout
+    layout.separator()
+    layout.operator("sspc.render_frame", icon="RENDER_STILL")
+    layout.operator("sspc.render_animation", icon="RENDER_ANIMATION")
+    layout.operator("sspc.correct_files", icon="FILE_IMAGE")
+
+
+def _wrapped(layout, text, icon="NONE", width=60):
+    import textwrap
+    col = layout.column(align=True)
+    for i, line in enumerate(textwrap.wrap(text, width) or [""]):
+        col.label(text=line, icon=icon if i == 0 else "BLANK1")
+
+
+class SSPC_PT_post_correction(bpy.types.Panel):
+    """Self-supervised post-correction of the denoised render"""
+
+    bl_label = "Self-Supervised Post-Correction"
+    bl_idname = "SSPC_PT_post_correction"
+    bl_space_type = "PROPERTIES"
+    bl_region_type = "WINDOW"
+    bl_context = "view_layer"
+
+    @classmethod
+    def poll(cls, context):
+        return context.scene is not None and hasattr(context.scene, "sspc")
+
+    def draw_header(self, context):
+        self.layout.prop(context.scene.sspc, "enabled", text="")
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        scene = context.scene
+        s = scene.sspc
+        layout.active = s.enabled
+
+        col = layout.column()
+        col.prop(s, "preset")
+        col.prop(s, "use_custom")
+        eff = s.effective()
+        sub = col.column(align=True)
+        if s.use_custom:
+            sub.prop(s, "epochs")
+            sub.prop(s, "window")
+            sub.prop(s, "setting")
+        else:
+            split = sub.split(factor=0.4)
+            row = split.row()
+            row.alignment = "RIGHT"
+            row.label(text="Preset Values")
+            split.label(text="%d epochs, %dx%d window, combination %s"
+                        % (eff["epochs"], eff["window"], eff["window"], eff["setting"]))
+        col.prop(s, "visibility_pass")
+        col.prop(s, "use_depth")
+
+        layout.separator()
+        col = layout.column()
+        col.prop(s, "output_mode", text="Output")
+        col.prop(s, "output_path")
+        col = layout.column(heading="Files")
+        col.prop(s, "overwrite")
+        col.prop(s, "keep_seeds")
+        col = layout.column(heading="Result")
+        col.prop(s, "load_image")
+        col.prop(s, "add_compositor_node")
+
+        layout.separator()
+        col = layout.column()
+        col.prop(s, "threads")
+        col.prop(s, "training_seed")
+
+        # What will happen: the denoiser route, the output file, the module.
+        box = layout.box()
+        box.use_property_split = False
+        try:
+            route = pipeline.choose_route(scene, context.view_layer)
+            _wrapped(box, "Denoiser: " + route.text, icon="CHECKMARK")
+            cycles = scene.cycles
+            box.label(text="Two renders: %d samples each, seeds %d and %d"
+                      % (pipeline.half_samples(scene), cycles.seed, cycles.seed + 1),
+                      icon="BLANK1")
+        except pipeline.SSPCError as e:
+            _wrapped(box, str(e), icon="ERROR")
+        try:
+            box.label(text="Output: " + pipeline.output_path(scene, s, scene.frame_current),
+                      icon="FILE_IMAGE")
+        except pipeline.SSPCError as e:
+            _wrapped(box, str(e), icon="ERROR")
+        ok, text = backend.describe()
+        _wrapped(box, ("Module: " if ok else "") + text, icon="CHECKMARK" if ok else "ERROR")
+
+        col = layout.column(align=True)
+        col.scale_y = 1.3
+        col.operator("sspc.render_frame", icon="RENDER_STILL")
+        col.operator("sspc.render_animation", icon="RENDER_ANIMATION")
+        col.operator("sspc.correct_files", icon="FILE_IMAGE")
+        for run in active_runs:
+            row = layout.row()
+            row.label(text=run.status_text(), icon="TIME")
+            row.operator("sspc.cancel", text="", icon="CANCEL")
+
+
+classes = (SSPC_PT_post_correction,)
+
+
+def register():
+    for c in classes:
+        bpy.utils.register_class(c)
+    bpy.types.STATUSBAR_HT_header.append(draw_status)
+    bpy.types.TOPBAR_MT_render.append(draw_render_menu)
+
+
+def unregister():
+    bpy.types.TOPBAR_MT_render.remove(draw_render_menu)
+    bpy.types.STATUSBAR_HT_header.remove(draw_status)
+    for c in reversed(classes):
+        bpy.utils.unregister_class(c)
+    active_runs.clear()

@@ -1,0 +1,195 @@
+"""sspc.render_frame on a tiny procedural scene with a compositor Bilateral Blur as the
+denoiser: the EXR holds every pass of the seed render plus SSPC, the scene settings are
+restored (also after an error), and a scene without a denoiser is refused clearly."""
+
+import os
+import sys
+
+import bpy
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import common  # noqa: E402
+
+WORK = common.test_dir("render_frame")
+addon = common.install_addon(WORK)
+scene = common.make_scene()
+
+
+def test_writes_seed_passes_plus_sspc():
+    out_dir = os.path.join(WORK, "frame")
+    common.configure(scene, keep_seeds=True, visibility_pass="AO", add_compositor_node=True,
+                     output_path=os.path.join(out_dir, "shot_"))
+    before = common.scene_state(scene)
+    assert scene.view_layers[0].cycles.denoising_store_passes is False
+    result = bpy.ops.sspc.render_frame()
+    assert result == {"FINISHED"}, result
+    common.assert_state(scene, before)
+
+    output = os.path.join(out_dir, "shot_0001.exr")
+    seed_a = os.path.join(out_dir, "shot_0001.seed_A.exr")
+    seed_b = os.path.join(out_dir, "shot_0001.seed_B.exr")
+    assert sorted(os.listdir(out_dir)) == sorted(map(os.path.basename,
+                                                     (output, seed_a, seed_b))), \
+        os.listdir(out_dir)
+    out, a, b = (common.read_exr(p) for p in (output, seed_a, seed_b))
+    for name in ("ViewLayer.Combined.R", "ViewLayer.Denoising Albedo.R",
+                 "ViewLayer.Denoising Normal.X", "ViewLayer.AO.R", "Composite.Combined.R"):
+        assert name in a, "seed render lacks %s: %s" % (name, sorted(a))
+    added = set(out) - set(a)
+    assert set(a) <= set(out), sorted(set(a) - set(out))
+    assert {"ViewLayer.SSPC." + c for c in "RGB"} <= added <= \
+        {"ViewLayer.SSPC." + c for c in "RGBA"}, sorted(added)
+    for name, pixels in a.items():
+        assert np.array_equal(out[name], pixels), "pass %s differs from seed A's" % name
+    assert not np.array_equal(a["ViewLayer.Combined.R"], b["ViewLayer.Combined.R"]), \
+        "the two seeds rendered the same noise"
+    corrected = np.stack([out["ViewLayer.SSPC." + c] for c in "RGB"], axis=-1)
+    assert corrected.shape == (64, 64, 3)
+    assert np.isfinite(corrected).all() and corrected.min() >= 0 and corrected.max() > 0
+
+    # Rendered at half the samples each, seeds 7 and 8.
+    summary = addon.pipeline.last_summary
+    assert summary.written == [(1, output)] and not summary.cancelled
+    assert "compositor" in summary.route and "Bilateral" in summary.route, summary.route
+
+    # Loaded as an image datablock and wired into the compositor.
+    image = bpy.data.images.get("SSPC Result")
+    assert image is not None and os.path.samefile(bpy.path.abspath(image.filepath), output)
+    node = scene.node_tree.nodes.get("SSPC Result")
+    assert node is not None and node.image == image
+    viewer = scene.node_tree.nodes.get("SSPC Viewer")
+    assert node.outputs.get("SSPC") is not None, [o.name for o in node.outputs]
+    assert viewer is not None and viewer.inputs[0].links[0].from_socket.name == "SSPC"
+    assert common.leftovers(out_dir) == []
+    # Leave the compositor as the other tests expect it.
+    scene.node_tree.nodes.remove(node)
+    if viewer is not None:
+        scene.node_tree.nodes.remove(viewer)
+    common.configure(scene, keep_seeds=False, visibility_pass="NONE",
+                     add_compositor_node=False)
+
+
+def test_default_output_is_render_path_numbered():
+    scene.render.filepath = os.path.join(WORK, "default", "render_###")
+    common.configure(scene, output_path="", load_image=False, keep_seeds=False)
+    scene.frame_set(2)
+    before = common.scene_state(scene)
+    assert bpy.ops.sspc.render_frame() == {"FINISHED"}
+    common.assert_state(scene, before)
+    files = os.listdir(os.path.join(WORK, "default"))
+    assert files == ["render_002.exr"], files
+    scene.frame_set(1)
+
+
+def test_output_path_numbering_matches_blender():
+    """The add-on numbers outputs itself (the panel may not touch the scene while drawing);
+    compare with Blender's own frame_path for a multilayer EXR output."""
+    r = scene.render
+    saved = r.filepath, r.image_settings.file_format, r.use_file_extension
+    try:
+        r.image_settings.file_format = "OPEN_EXR_MULTILAYER"
+        r.use_file_extension = True
+        for pattern in ("/tmp/x/", "/tmp/x/shot_", "/tmp/x/shot_###_v2", "/tmp/x/a#b##.exr",
+                        "/tmp/x/name.exr", "/tmp/x/name.png", "/tmp/x/ab##cd#"):
+            for frame in (1, 12, 12345):
+                r.filepath = pattern
+                ours = addon.pipeline.frame_path(pattern, frame)
+                theirs = r.frame_path(frame=frame)
+                assert ours == theirs, (pattern, frame, ours, theirs)
+    finally:
+        r.filepath, r.image_settings.file_format, r.use_file_extension = saved
+
+
+def test_settings_restored_after_error():
+    calls = []
+    real = addon.pipeline.render_still
+
+    def failing_render(sc):
+        calls.append(sc.cycles.seed)
+        if len(calls) == 2:
+            raise RuntimeError("simulated render failure")
+        return real(sc)
+
+    out_dir = os.path.join(WORK, "error")
+    common.configure(scene, output_path=os.path.join(out_dir, "x_"))
+    before = common.scene_state(scene)
+    addon.pipeline.render_still = failing_render
+    try:
+        bpy.ops.sspc.render_frame()
+    except RuntimeError as e:
+        assert "simulated" in str(e), e
+    else:
+        raise AssertionError("the error did not reach the caller")
+    finally:
+        addon.pipeline.render_still = real
+    assert calls == [7, 8], calls
+    common.assert_state(scene, before, " after an error")
+    assert os.listdir(out_dir) == [], os.listdir(out_dir)
+
+
+def expect_no_denoiser():
+    before = common.scene_state(scene)
+    try:
+        bpy.ops.sspc.render_frame()
+    except RuntimeError as e:
+        message = str(e)
+    else:
+        raise AssertionError("rendered without a denoiser")
+    assert "No denoiser" in message and "OpenImageDenoise" in message, message
+    common.assert_state(scene, before)
+    return message
+
+
+def test_no_denoiser_is_refused():
+    tree = scene.node_tree
+    bil = next(n for n in tree.nodes if n.bl_idname == "CompositorNodeBilateralblur")
+    try:
+        bil.mute = True  # the compositor passes the render through
+        print("message:", expect_no_denoiser())
+        bil.mute = False
+        scene.render.use_compositing = False
+        expect_no_denoiser()
+        scene.render.use_compositing = True
+        scene.use_nodes = False
+        expect_no_denoiser()
+    finally:
+        bil.mute = False
+        scene.render.use_compositing = True
+        scene.use_nodes = True
+    # A Denoise node does nothing without OpenImageDenoise: refused too.
+    if "OPENIMAGEDENOISE" not in addon.pipeline.cycles_denoisers():
+        common.build_compositor(scene, "PASSTHROUGH")
+        tree = scene.node_tree
+        rl = next(n for n in tree.nodes if n.bl_idname == "CompositorNodeRLayers")
+        comp = next(n for n in tree.nodes if n.bl_idname == "CompositorNodeComposite")
+        den = tree.nodes.new("CompositorNodeDenoise")
+        tree.links.new(rl.outputs["Image"], den.inputs["Image"])
+        tree.links.new(den.outputs["Image"], comp.inputs["Image"])
+        try:
+            expect_no_denoiser()
+        finally:
+            common.build_compositor(scene, "BILATERAL")
+
+
+def test_needs_cycles():
+    scene.render.engine = "BLENDER_EEVEE"
+    try:
+        bpy.ops.sspc.render_frame()
+    except RuntimeError as e:
+        assert "Cycles" in str(e), e
+    else:
+        raise AssertionError("rendered with EEVEE")
+    finally:
+        scene.render.engine = "CYCLES"
+
+
+checks = common.Checks()
+checks.run(test_writes_seed_passes_plus_sspc)
+checks.run(test_default_output_is_render_path_numbered)
+checks.run(test_output_path_numbering_matches_blender)
+checks.run(test_settings_restored_after_error)
+checks.run(test_no_denoiser_is_refused)
+checks.run(test_needs_cycles)
+common.disable_addon()
+checks.finish()
