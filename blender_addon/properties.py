@@ -9,16 +9,17 @@ from . import backend
 # What each preset sets (the module's presets; shown when "Override Preset" is off).
 PRESET_VALUES = {
     "FAST": {"epochs": 5, "window": 11, "setting": "D"},
-    "BALANCED": {"epochs": 10, "window": 15, "setting": "D"},
+    "BALANCED": {"epochs": 20, "window": 13, "setting": "D"},
     "PAPER": {"epochs": 20, "window": 19, "setting": "D"},
 }
 
 PRESET_ITEMS = (
     ("FAST", "Fast",
-     "5 epochs, 11x11 window, 4 hidden layers: a preview-quality correction in roughly "
-     "a tenth of Paper's time (a quarter of the epochs, a third of the window)"),
+     "5 epochs, 11x11 window, 4 hidden layers, a quarter of the patches: a quick "
+     "correction in roughly a tenth of Paper's time"),
     ("BALANCED", "Balanced",
-     "10 epochs, 15x15 window: most of Paper's gain in roughly a third of its time"),
+     "20 epochs, 13x13 window, a quarter of the patches: near Paper's accuracy in "
+     "roughly a quarter of its time"),
     ("PAPER", "Paper",
      "Every official default (20 epochs, 19x19 window, 8x16 network): the best result, "
      "the slowest"),

@@ -278,7 +278,7 @@ Attributes may be changed afterwards; correct() validates them again.
         R"doc(presets() -> dict[str, str]
 
 The presets, fastest first: {name: what it trades}, e.g.
-{'fast': '5 epochs, 11x11 window, 4 hidden layers: ...', 'balanced': ..., 'paper': ...}.)doc");
+{'fast': '5 epochs, 11x11 window, 4 hidden layers, patch stride 128: ...', 'balanced': ..., 'paper': ...}.)doc");
     m.def("preset", &preset_options, py::arg("name"),
           "preset(name) -> Options\n\nThe Options of preset `name` (ValueError listing the presets "
           "for an unknown name).");

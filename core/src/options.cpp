@@ -13,26 +13,31 @@ struct PresetEntry {
 };
 
 // Chosen from the trade study in benchmarks/RESULTS.md.
+// Both train on a patch grid of stride 128 (a quarter of the paper's patches per epoch):
+// on the data of benchmarks/RESULTS.md that costs little accuracy, and fewer epochs over
+// fewer patches also overfit the noisy targets less at low sample counts.
 Options fast_options() {
     Options o;
     o.preset = "fast";
     o.epochs = 5;
     o.window = 11;
     o.hidden_layers = 4;
+    o.patch_stride = 128;
     return o;
 }
 Options balanced_options() {
     Options o;
     o.preset = "balanced";
-    o.epochs = 10;
-    o.window = 15;
+    o.window = 13;
+    o.patch_stride = 128;
     return o;
 }
 Options paper_options() { return Options{}; }
 
 const PresetEntry kPresets[] = {
-    {"fast", "5 epochs, 11x11 window, 4 hidden layers: a preview-quality correction", fast_options},
-    {"balanced", "10 epochs, 15x15 window: most of paper's gain at a fraction of the time",
+    {"fast", "5 epochs, 11x11 window, 4 hidden layers, patch stride 128: a quick correction",
+     fast_options},
+    {"balanced", "20 epochs, 13x13 window, patch stride 128: near paper's accuracy, ~4x faster",
      balanced_options},
     {"paper", "every official default (20 epochs, 19x19 window, 8x16 network)", paper_options},
 };

@@ -56,7 +56,7 @@ def test_options_round_trip_through_dict_copy_and_pickle():
     c = o.copy()
     c.epochs = 4
     assert o.epochs == 3 and c != o
-    assert repr(o).startswith("Options(preset='balanced', setting='D', window=15, epochs=3")
+    assert repr(o).startswith("Options(preset='balanced', setting='D', window=13, epochs=3")
 
 
 def test_bad_options_raise():
