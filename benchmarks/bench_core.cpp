@@ -17,6 +17,7 @@
 #include "scene_loader.hpp"
 #include "sspc/combination.hpp"
 #include "sspc/parameter_network.hpp"
+#include "sspc/patch_grid.hpp"
 #include "sspc/sspc.hpp"
 
 namespace sspc::bench {
@@ -101,9 +102,13 @@ void BM_NetworkTrainingStep(benchmark::State& state) {
     const int n = 2 * batch;
     std::vector<float> input(size_t(n) * net.padded_inputs() * patch * patch, 0.5f);
     std::vector<float> grad(size_t(n) * outputs * patch * patch, 1e-4f);
+    const int per_pass = 4;  // as the engine does (correct.cpp, kImagesPerNetworkPass)
     for (auto _ : state) {
-        benchmark::DoNotOptimize(net.forward(input.data(), n, patch, patch, true));
-        net.backward(grad.data(), state.range(3) != 0);
+        for (int first = 0; first < n; first += per_pass) {
+            const int count = std::min(per_pass, n - first);
+            benchmark::DoNotOptimize(net.forward(input.data(), count, patch, patch, true));
+            net.backward(grad.data(), state.range(3) != 0);
+        }
         net.adam_step(1e-3f);
     }
     const double pixels = double(n) * patch * patch;
@@ -117,7 +122,6 @@ BENCHMARK(BM_NetworkTrainingStep)
     ->Args({8, 16, 16, 0})  // paper
     ->Args({8, 16, 16, 1})  // paper, deterministic
     ->Args({4, 16, 16, 0})  // fast
-    ->Args({8, 16, 2, 0})   // paper, small batch
     ->ArgNames({"layers", "width", "batch", "deterministic"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
@@ -161,7 +165,14 @@ bool run_scene(benchmark::State& state, const std::string& scene, const std::str
 
 void BM_CorrectScene(benchmark::State& state, const std::string& scene,
                      const std::string& preset_name) {
-    const Options options = *preset(preset_name);
+    // "NAME+deterministic": the preset with the thread-count-independent reduction.
+    const std::string suffix = "+deterministic";
+    const bool deterministic =
+        preset_name.size() > suffix.size() &&
+        preset_name.compare(preset_name.size() - suffix.size(), suffix.size(), suffix) == 0;
+    Options options = *preset(
+        deterministic ? preset_name.substr(0, preset_name.size() - suffix.size()) : preset_name);
+    options.deterministic = deterministic;
     SceneFrame frame;
     Report report;
     if (!run_scene(state, scene, "128", false, options, frame, report)) return;
@@ -172,8 +183,11 @@ void BM_CorrectScene(benchmark::State& state, const std::string& scene,
     // Achieved rates of the two heavy stages, from the analytic FLOP counts above.
     const ParamLayout layout = ParamLayout::make(options.setting, frame.features());
     const double window_pixels = double(options.window) * options.window - 1;
-    const double step_pixels =
-        2.0 * std::min(options.batch_size, 16) * options.patch_size * options.patch_size;
+    const int patches_per_step = std::min<int>(
+        options.batch_size,
+        int(patch_grid(frame.width, frame.height, options.patch_size, options.patch_stride)
+                .size()));
+    const double step_pixels = 2.0 * patches_per_step * options.patch_size * options.patch_size;
     const double steps = report.adam_steps;
     double combination_seconds = 0, network_seconds = 0;
     for (const auto& [stage, seconds] : report.timings) {
@@ -223,7 +237,7 @@ void register_scenes() {
                         ->Unit(benchmark::kSecond)
                         ->UseRealTime();
     for (const char* scene : {"cornell", "dof_monkeys", "glossy_interior", "volume"})
-        for (const char* p : {"paper", "balanced", "fast"})
+        for (const char* p : {"paper", "paper+deterministic", "balanced", "fast"})
             benchmark::RegisterBenchmark(
                 ("BM_CorrectScene/" + std::string(scene) + "/" + p).c_str(),
                 [scene, p](benchmark::State& s) { BM_CorrectScene(s, scene, p); })
