@@ -60,7 +60,6 @@ struct Plan {
         dnnl::convolution_backward_data bwd_data;
         memory bwd_data_weights, diff_src;  // diff_src aliases the previous layer's diff_dst
         dnnl::convolution_backward_weights bwd_weights;
-        dnnl::convolution_backward_weights::primitive_desc bwd_weights_pd;
         memory bwd_src;  // the source in the weight gradient's layout (often = src)
         memory diff_dst, diff_weights, diff_bias;
         // deterministic mode: one image at a time, single-threaded, fixed-order sum
@@ -293,17 +292,17 @@ Plan& ParameterNetwork::Impl::plan_for(int batch, int height, int width, bool tr
             // The weight gradient may want its source in another layout than the forward
             // (the first layer's plain NCHW input has only a reference implementation).
             const memory::dims src_dims = {batch, layer.in, height, width};
-            s.bwd_weights_pd = convolution_backward_weights::primitive_desc(
+            const auto bwd_weights_pd = convolution_backward_weights::primitive_desc(
                 convolution_backward_weights::desc(
                     algorithm::convolution_direct, memory::desc(src_dims, dt::f32, tag::any),
                     weights_any, bias_desc, dst_desc, strides, padding, padding),
                 own_scratchpad, engine, s.fwd_pd);
-            s.bwd_weights = convolution_backward_weights(s.bwd_weights_pd);
+            s.bwd_weights = convolution_backward_weights(bwd_weights_pd);
             scratchpad_bytes =
-                std::max(scratchpad_bytes, s.bwd_weights_pd.scratchpad_desc().get_size());
-            const memory::desc src_used = s.bwd_weights_pd.src_desc();
+                std::max(scratchpad_bytes, bwd_weights_pd.scratchpad_desc().get_size());
+            const memory::desc src_used = bwd_weights_pd.src_desc();
             s.bwd_src = src_used == s.src.get_desc() ? s.src : memory(src_used, engine);
-            s.diff_weights = memory(s.bwd_weights_pd.diff_weights_desc(), engine);
+            s.diff_weights = memory(bwd_weights_pd.diff_weights_desc(), engine);
             s.diff_bias = memory(bias_desc, engine);
 
             // Deterministic variant: planned for one thread (oneDNN fixes its work split, and
