@@ -164,9 +164,10 @@ struct Trainer {
         grad.resize(per_pass * out_size);
         const float scale = float(0.5 / (double(n) * p * p * 3));
         double loss = 0.0;
+        // Image i of the 2n is patch batch[i % n] of half A (i < n) or of half B.
+        auto patch = [&](int i) { return patches[size_t(batch[size_t(i % n)])]; };
         for (int first = 0; first < 2 * n; first += per_pass) {
             const int count = std::min(per_pass, 2 * n - first);
-            auto patch = [&](int i) { return patches[size_t(batch[size_t(i % n)])]; };
 #pragma omp parallel for schedule(static)
             for (int i = 0; i < count; ++i)
                 gather_network_input(input.data() + i * in_size, first + i < n ? a : b, planes,
