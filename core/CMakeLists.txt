@@ -2,8 +2,11 @@ add_library(sspc_core
     src/adam.cpp
     src/combination.cpp
     src/correct.cpp
+    src/error_estimate.cpp
     src/half_frame.cpp
     src/metrics.cpp
+    src/model_selection.cpp
+    src/model_training.cpp
     src/options.cpp
     src/parameter_network.cpp
     src/patch_grid.cpp

@@ -5,7 +5,9 @@ include(GoogleTest)
 add_executable(sspc_core_tests
     test_combination.cpp
     test_correct.cpp
+    test_error_estimate.cpp
     test_metrics.cpp
+    test_model_selection.cpp
     test_parameter_network.cpp
     test_patch_grid.cpp
 )

@@ -23,8 +23,9 @@ namespace {
 constexpr const char* kDoc =
     R"doc(correct(noisy_a, noisy_b, denoised_a, denoised_b, *, albedo_a=None, albedo_b=None,
         normal_a=None, normal_b=None, visibility_a=None, visibility_b=None, depth_a=None,
-        depth_b=None, preset="paper", options=None, progress=None, **overrides)
-    -> (image, report)
+        depth_b=None, preset="paper", options=None, progress=None, halves=False,
+        **overrides)
+    -> (image, report), or (image, report, (corrected_a, corrected_b)) with halves=True
 
 Post-corrects one frame rendered as two independent halves A and B (two seeds, half the
 samples each): trains the parameter network on this frame alone and returns
@@ -49,7 +50,11 @@ Returns a new float32 array H x W x 3 and the report: a dict with the options us
 "features", "timings" (seconds per stage), "total_seconds", "loss_per_epoch", "warmup_loss",
 "adam_steps", "learning_rate", network sizes, "threads", "simd_target", "non_finite" (NaN/Inf
 samples replaced by 0, per buffer), and "converted_inputs" (the buffers that were copied to
-float32 rather than read in place).
+float32 rather than read in place), and "estimates": reference-free estimated relMSE of the
+noisy, denoised, corrected and output halves (an estimate of each half's error against the
+other half's noisy image; compare them, they are not measurements). halves=True also returns
+the two corrected halves g_A, g_B (H x W x 3 float32, after the safety net, before averaging):
+the images the estimates are about.
 
 Raises TypeError for non-arrays and unknown keywords, ValueError for bad shapes, dtypes,
 sizes and option values (the core's message, naming the argument), sspc.Cancelled, and
@@ -71,7 +76,7 @@ sspc::ImageView* slot(sspc::Inputs& in, int buffer) {
 }
 
 py::tuple correct(const std::array<py::object, kBuffers>& images, const std::string& preset,
-                  const py::object& options_obj, const py::object& progress,
+                  const py::object& options_obj, const py::object& progress, bool halves,
                   const py::kwargs& overrides) {
     const sspc::Options options = options_from(options_obj, preset, overrides);
 
@@ -87,13 +92,19 @@ py::tuple correct(const std::array<py::object, kBuffers>& images, const std::str
 
     sspc::MutableImageView dst;
     py::array_t<float> image = new_rgb_image(in.noisy_a.height, in.noisy_a.width, dst);
+    sspc::ExtraOutputs extra;
+    py::object half_a = py::none(), half_b = py::none();
+    if (halves) {
+        half_a = new_rgb_image(in.noisy_a.height, in.noisy_a.width, extra.corrected_a);
+        half_b = new_rgb_image(in.noisy_a.height, in.noisy_a.width, extra.corrected_b);
+    }
     ProgressBridge bridge(progress);
     const sspc::ProgressFn hook = bridge.hook();
     sspc::Report report;
     sspc::Status status;
     {
         py::gil_scoped_release release;
-        status = sspc::correct(dst, in, options, &report, hook);
+        status = sspc::correct(dst, in, options, &report, hook, extra);
     }
     bridge.rethrow_pending();
     if (bridge.cancelled()) throw CancelledError("cancelled by the progress callback");
@@ -109,6 +120,7 @@ py::tuple correct(const std::array<py::object, kBuffers>& images, const std::str
     }
     py::dict report_object = report_dict(report.to_json());
     report_object["converted_inputs"] = converted;
+    if (halves) return py::make_tuple(image, report_object, py::make_tuple(half_a, half_b));
     return py::make_tuple(image, report_object);
 }
 
@@ -120,11 +132,11 @@ void register_correct(py::module_& m) {
         [](py::object noisy_a, py::object noisy_b, py::object denoised_a, py::object denoised_b,
            py::object albedo_a, py::object albedo_b, py::object normal_a, py::object normal_b,
            py::object visibility_a, py::object visibility_b, py::object depth_a, py::object depth_b,
-           const std::string& preset, py::object options, py::object progress,
+           const std::string& preset, py::object options, py::object progress, bool halves,
            py::kwargs overrides) {
             return correct({noisy_a, noisy_b, denoised_a, denoised_b, albedo_a, albedo_b, normal_a,
                             normal_b, visibility_a, visibility_b, depth_a, depth_b},
-                           preset, options, progress, overrides);
+                           preset, options, progress, halves, overrides);
         },
         py::arg("noisy_a"), py::arg("noisy_b"), py::arg("denoised_a"), py::arg("denoised_b"),
         py::kw_only(), py::arg("albedo_a") = py::none(), py::arg("albedo_b") = py::none(),
@@ -132,7 +144,7 @@ void register_correct(py::module_& m) {
         py::arg("visibility_a") = py::none(), py::arg("visibility_b") = py::none(),
         py::arg("depth_a") = py::none(), py::arg("depth_b") = py::none(),
         py::arg("preset") = "paper", py::arg("options") = py::none(),
-        py::arg("progress") = py::none(), kDoc);
+        py::arg("progress") = py::none(), py::arg("halves") = false, kDoc);
 }
 
 }  // namespace sspc::python

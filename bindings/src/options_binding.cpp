@@ -126,6 +126,40 @@ const std::vector<OptionField>& fields() {
                    "Make the output independent of the thread count (fixed-order reductions; "
                    "costs some speed).",
                    &sspc::Options::deterministic),
+        bool_field("use_albedo", "Use the albedo buffers when given (False: leave them out).",
+                   &sspc::Options::use_albedo),
+        bool_field("use_normal", "Use the normal buffers when given (False: leave them out).",
+                   &sspc::Options::use_normal),
+        bool_field("use_visibility",
+                   "Use the visibility buffers when given (False: leave them out).",
+                   &sspc::Options::use_visibility),
+        bool_field("use_depth", "Use the depth buffers when given (False: leave them out).",
+                   &sspc::Options::use_depth),
+        bool_field("held_out",
+                   "Train two networks on a checkerboard of patch_size tiles, each correcting "
+                   "the tiles it never trained on (unbiased error estimates).",
+                   &sspc::Options::held_out),
+        int_field("early_stopping_patience",
+                  "With held_out: stop after this many epochs without a lower held-out "
+                  "estimate (0: never).",
+                  &sspc::Options::early_stopping_patience),
+        bool_field("safety_net",
+                   "Blend each tile back towards the denoised image where that lowers the "
+                   "estimated error.",
+                   &sspc::Options::safety_net),
+        int_field("safety_tile", "Tile side of the safety net (1..1024).",
+                  &sspc::Options::safety_tile),
+        bool_field("auto_select",
+                   "Choose window, network size and features by the held-out estimate "
+                   "(the 'auto' preset).",
+                   &sspc::Options::auto_select),
+        {"time_budget", "Seconds auto_select may spend (0: no limit).",
+         [](const sspc::Options& o) { return py::float_(o.time_budget); },
+         [](sspc::Options& o, py::handle v) {
+             if (PyBool_Check(v.ptr()) || !(PyFloat_Check(v.ptr()) || PyLong_Check(v.ptr())))
+                 throw py::type_error("time_budget must be a float (got " + type_name(v) + ")");
+             o.time_budget = v.cast<double>();
+         }},
     };
     return kFields;
 }

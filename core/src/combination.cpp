@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -60,7 +61,8 @@ enum KernelFlag : unsigned {
     kFlagCount = 64
 };
 
-inline unsigned kernel_flags(const ParamLayout& l, const Features& f, bool train) {
+inline unsigned kernel_flags(const ParamLayout& l, bool train) {
+    const Features& f = l.features;
     unsigned flags = 0;
     if (l.weighted) flags |= kFlagWeighted;
     if (l.slopes) flags |= kFlagSlopes;
@@ -428,6 +430,7 @@ ParamLayout ParamLayout::make(Setting setting, const Features& f) {
     ParamLayout l;
     l.weighted = setting == Setting::B || setting == Setting::D;
     l.slopes = setting == Setting::C || setting == Setting::D;
+    l.features = f;
     int next = 0;
     if (l.slopes) {
         l.slope_denoised = next, next += 3;
@@ -468,10 +471,19 @@ double run_rows(detail::RowJob base, const Region& region, unsigned flags) {
     return total;
 }
 
+// The layout may leave out features the frame holds, never read one it lacks.
+void check_features(const ParamLayout& layout, const HalfFrame& half) {
+    const Features &need = layout.features, &have = half.features();
+    if ((need.albedo && !have.albedo) || (need.normal && !have.normal) ||
+        (need.visibility && !have.visibility))
+        throw std::invalid_argument("combination: the layout reads a feature the frame lacks");
+}
+
 }  // namespace
 
 void combine(float* out, const HalfFrame& half, const ParamLayout& layout, int window,
              const Region& region, const float* params) {
+    check_features(layout, half);
     detail::RowJob job;
     job.half = &half;
     job.layout = &layout;
@@ -479,12 +491,13 @@ void combine(float* out, const HalfFrame& half, const ParamLayout& layout, int w
     job.params = params;
     job.plane_stride = std::ptrdiff_t(region.width) * region.height;
     job.out = out;
-    run_rows(job, region, detail::kernel_flags(layout, half.features(), false));
+    run_rows(job, region, detail::kernel_flags(layout, false));
 }
 
 double combine_train(float* grad, const HalfFrame& half, const HalfFrame& other,
                      const ParamLayout& layout, int window, const Region& region,
                      const float* params, float loss_scale) {
+    check_features(layout, half);
     detail::RowJob job;
     job.half = &half;
     job.other = &other;
@@ -494,7 +507,7 @@ double combine_train(float* grad, const HalfFrame& half, const HalfFrame& other,
     job.plane_stride = std::ptrdiff_t(region.width) * region.height;
     job.grad = grad;
     job.loss_scale = loss_scale;
-    return run_rows(job, region, detail::kernel_flags(layout, half.features(), true));
+    return run_rows(job, region, detail::kernel_flags(layout, true));
 }
 
 double combination_flops_per_neighbour(const ParamLayout& l, bool train) {

@@ -33,6 +33,22 @@ Options balanced_options() {
     return o;
 }
 Options paper_options() { return Options{}; }
+// Candidates are trained held-out on 64² tiles (a quarter of the paper's pixels per epoch,
+// more Adam steps with batches of 4) and scored without a reference; see model_selection.cpp.
+Options auto_options() {
+    Options o;
+    o.preset = "auto";
+    o.auto_select = true;
+    o.held_out = true;
+    o.patch_size = 64;
+    o.batch_size = 4;
+    o.epochs = 30;
+    o.early_stopping_patience = 4;
+    o.warmup_step = false;
+    o.window = 13;
+    o.safety_net = true;
+    return o;
+}
 
 const PresetEntry kPresets[] = {
     {"fast", "5 epochs, 11x11 window, 4 hidden layers, patch stride 128: a quick correction",
@@ -40,6 +56,10 @@ const PresetEntry kPresets[] = {
     {"balanced", "20 epochs, 13x13 window, patch stride 128: near paper's accuracy, ~4x faster",
      balanced_options},
     {"paper", "every official default (20 epochs, 19x19 window, 8x16 network)", paper_options},
+    {"auto",
+     "per frame, picks features, window and network size by a reference-free held-out error "
+     "estimate; blends back to the denoised image where the correction is estimated worse",
+     auto_options},
 };
 
 }  // namespace
@@ -89,6 +109,15 @@ std::string validate(const Options& o) {
     if (o.threads < 0) return bad("threads", "must be >= 0", o.threads);
     if (!(o.learning_rate_scale >= 0.0f) || o.learning_rate_scale > 1e3f)
         return "learning_rate_scale must be in [0, 1000]";
+    if (o.early_stopping_patience < 0)
+        return bad("early_stopping_patience", "must be >= 0", o.early_stopping_patience);
+    if (o.early_stopping_patience > 0 && !o.held_out)
+        return "early_stopping_patience needs held_out (it watches the held-out estimate)";
+    if (o.auto_select && !o.held_out)
+        return "auto_select needs held_out (it compares held-out estimates)";
+    if (o.safety_tile < 1 || o.safety_tile > 1024)
+        return bad("safety_tile", "must be in [1, 1024]", o.safety_tile);
+    if (!(o.time_budget >= 0.0)) return "time_budget must be >= 0 seconds";
     return {};
 }
 

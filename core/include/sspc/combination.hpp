@@ -22,6 +22,9 @@ struct ParamLayout {
     int count = 0;
     bool weighted = false;  ///< cross-bilateral weights (settings B, D)
     bool slopes = false;    ///< Eq. 2 slopes (settings C, D); else Eq. 1
+    /// The features the combination reads: a subset of what the half frames hold, so that a
+    /// feature can be left out without copying the frame again.
+    Features features;
 
     static ParamLayout make(Setting setting, const Features& features);
 };

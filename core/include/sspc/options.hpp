@@ -31,6 +31,32 @@ struct Options {
     /// Make the output independent of the thread count (fixed-order reductions in the
     /// network's weight gradients). Costs some speed; see benchmarks/RESULTS.md.
     bool deterministic = false;
+
+    /// Leave a feature out even when the inputs give it: its weight term, slope and network
+    /// channels go, as if the buffer were missing (`auto` does this where a feature does not
+    /// lower the estimated error, e.g. albedo and normal in volumes).
+    bool use_albedo = true, use_normal = true, use_visibility = true, use_depth = true;
+
+    /// Held-out training: the image is cut into patch_size² tiles (the patch grid at stride
+    /// patch_size; patch_stride is ignored) coloured like a checkerboard. Two networks train,
+    /// each on the tiles of one colour, and every tile is corrected by the network that never
+    /// saw its targets, so the report's error estimates are unbiased there.
+    bool held_out = false;
+    /// With held_out: stop when the held-out estimate has not improved for this many epochs
+    /// and keep the best epoch's network (0: train every epoch).
+    int early_stopping_patience = 0;
+    /// Blend each safety_tile² tile between the corrected and the denoised image with the
+    /// weight that minimises the estimated error there (clamped to [0, 1]), so that the
+    /// output is never estimated-worse than the denoised input on a tile.
+    bool safety_net = false;
+    int safety_tile = 16;
+
+    /// `auto`: choose the window, the network size and the features per frame by the
+    /// held-out error estimate, training each candidate with early stopping.
+    bool auto_select = false;
+    /// Seconds `auto` may spend (0: no limit). It always finishes the first candidate, then
+    /// tries the others only while the budget allows, and keeps the best one it finished.
+    double time_budget = 0.0;
     std::string preset = "paper";  ///< the preset these options started from (for reports)
 };
 

@@ -16,6 +16,31 @@ struct NonFiniteCount {
     long long inf = 0;
 };
 
+/// Reference-free estimates of relMSE (error_estimate.hpp): each half's image scored against
+/// the other half's noisy image, less the noise. They estimate the relMSE of a half-budget
+/// image (the final output averages two halves and is better); use them to compare.
+struct ErrorEstimates {
+    bool valid = false;      ///< false before correct() ran its estimates
+    double noisy = 0.0;      ///< y_A, y_B
+    double denoised = 0.0;   ///< z_A, z_B
+    double corrected = 0.0;  ///< g_A, g_B (before the safety net)
+    double output = 0.0;     ///< what was output per half (after the safety net, if on)
+    /// The corrected images were scored on pixels whose network never saw their targets
+    /// (held_out): unbiased. False: scored on the training pixels, so optimistic.
+    bool held_out = false;
+};
+
+/// One model the `auto` preset trained (or skipped), with its held-out estimate.
+struct CandidateModel {
+    std::string model;  ///< e.g. "window 13, 8x16 network, albedo+normal+visibility"
+    int window = 0, hidden_layers = 0, hidden_width = 0;
+    std::vector<std::string> features;
+    int epochs_run = 0;     ///< epochs the longest-training network ran (early stopping)
+    double estimate = 0.0;  ///< held-out estimated relMSE (0 when skipped)
+    double seconds = 0.0;
+    std::string verdict;  ///< "chosen", "kept", "rejected", "skipped: time budget"
+};
+
 /// Filled by correct(): everything a user needs to judge and reproduce a run.
 struct Report {
     Options options;                    ///< the options actually used
@@ -32,6 +57,13 @@ struct Report {
     int threads = 0;
     std::string simd_target;  ///< the Highway target the combination ran on, e.g. "AVX3"
     std::vector<NonFiniteCount> non_finite;  ///< only buffers that had any
+    ErrorEstimates estimates;                ///< reference-free, see ErrorEstimates
+    std::vector<CandidateModel> candidates;  ///< `auto` only, in the order tried
+    std::string selection;                   ///< `auto` only: what it chose and why
+    /// The safety net (options.safety_net): tiles, tiles left fully corrected (weight 1),
+    /// tiles returned fully to the denoised image (weight 0), and the mean weight.
+    int safety_net_tiles = 0, safety_net_corrected = 0, safety_net_denoised = 0;
+    double safety_net_weight = 1.0;
 
     /// The report as a JSON object (stable keys; used by the CLI, Python and Blender).
     std::string to_json() const;

@@ -53,13 +53,24 @@ struct Status {
 /// "inference"). Return false to cancel: correct() then returns Code::Cancelled promptly.
 using ProgressFn = std::function<bool(float fraction, std::string_view stage)>;
 
+/// Optional outputs of correct() besides the corrected image.
+struct ExtraOutputs {
+    /// The corrected halves g_A and g_B as output per half (after the safety net when it is
+    /// on; before averaging and clamping): e.g. to check the report's error estimates, which
+    /// are estimates of these halves' relMSE. RGB, >= 3 channels, the inputs' size; absent
+    /// views are not written.
+    MutableImageView corrected_a, corrected_b;
+};
+
 /// Corrects one frame: trains the parameter network on this frame alone (self-supervised,
 /// each half's combination against the other half's noisy image) and writes
 /// max(0.5 * (g(y_A, z_A) + g(y_B, z_B)), 0) into `dst` (RGB, >= 3 channels, the inputs' size;
 /// extra channels untouched). `report` (optional) receives timings, losses and settings.
 /// Returns InvalidArgument (nothing written) for missing or mismatched images or bad options,
 /// Cancelled (nothing written) when `progress` returned false.
+/// `extra` (optional) receives the corrected halves.
 Status correct(const MutableImageView& dst, const Inputs& inputs, const Options& options = {},
-               Report* report = nullptr, const ProgressFn& progress = {});
+               Report* report = nullptr, const ProgressFn& progress = {},
+               const ExtraOutputs& extra = {});
 
 }  // namespace sspc

@@ -1,0 +1,118 @@
+#include "sspc/error_estimate.hpp"
+
+#include <algorithm>
+#include <cstddef>
+
+namespace sspc {
+
+namespace {
+
+constexpr float kDenominatorFloor = 1e-2f;  // as in the relMSE and the training loss
+
+// 1 / (3 (mean_rgb(z_bar)^2 + 1e-2)) at (x, y), z_bar = (z_A + z_B) / 2: the per-channel
+// relMSE weight, with the mean of both denoised images standing in for the reference. It is
+// the same for both halves on purpose: a firefly in y_A brightens z_A, and a weight from
+// z_A alone would then shrink that half's terms but not the other's, biasing the estimate
+// upwards on every firefly; the mean treats both halves alike.
+float inverse_denominator(const HalfFrame& a, const HalfFrame& b, int x, int y) {
+    float m = 0.0f;
+    for (int c = 0; c < 3; ++c)
+        m += a.at(Plane(kDenoisedR + c), x, y)[0] + b.at(Plane(kDenoisedR + c), x, y)[0];
+    m /= 6.0f;
+    return 1.0f / (3.0f * (m * m + kDenominatorFloor));
+}
+
+// The estimator for a candidate read through `value(c, x, y)`.
+template <class Value>
+void estimate_with(float* dst, const Value& value, const HalfFrame& half, const HalfFrame& other) {
+    const int w = half.width(), h = half.height();
+#pragma omp parallel for schedule(static)
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            float e = 0.0f;
+            for (int c = 0; c < 3; ++c) {
+                const float yo = other.at(Plane(kNoisyR + c), x, y)[0];
+                const float yh = half.at(Plane(kNoisyR + c), x, y)[0];
+                const float d = value(c, x, y) - yo, noise = yh - yo;
+                e += d * d - 0.5f * noise * noise;
+            }
+            dst[size_t(y) * w + x] = e * inverse_denominator(half, other, x, y);
+        }
+}
+
+}  // namespace
+
+void estimate_error(float* dst, const float* candidate, const HalfFrame& half,
+                    const HalfFrame& other) {
+    const size_t plane = size_t(half.width()) * half.height();
+    const int w = half.width();
+    estimate_with(
+        dst, [&](int c, int x, int y) { return candidate[c * plane + size_t(y) * w + x]; }, half,
+        other);
+}
+
+void estimate_error(float* dst, HalfImage image, const HalfFrame& half, const HalfFrame& other) {
+    const Plane first = image == HalfImage::Noisy ? kNoisyR : kDenoisedR;
+    estimate_with(
+        dst, [&](int c, int x, int y) { return half.at(Plane(first + c), x, y)[0]; }, half, other);
+}
+
+double masked_mean(const std::vector<float>& map, const std::vector<unsigned char>* mask) {
+    double sum = 0.0;
+    size_t count = 0;
+    for (size_t i = 0; i < map.size(); ++i)
+        if (!mask || (*mask)[i]) sum += map[i], ++count;
+    return count ? sum / double(count) : 0.0;
+}
+
+std::vector<float> safety_net_weights(const float* corrected_a, const float* corrected_b,
+                                      const HalfFrame& a, const HalfFrame& b, int tile) {
+    const int w = a.width(), h = a.height();
+    const int tx = (w + tile - 1) / tile, ty = (h + tile - 1) / tile;
+    const size_t plane = size_t(w) * h;
+    std::vector<float> weights(size_t(tx) * ty);
+    // Estimated error of alpha g + (1 - alpha) z against y_o, up to a constant:
+    // sum (z - y_o + alpha (g - z))^2 / d, minimal at alpha = sum (z - y_o)(z - g) / d over
+    // sum (g - z)^2 / d.
+#pragma omp parallel for schedule(static)
+    for (int t = 0; t < tx * ty; ++t) {
+        const int x0 = (t % tx) * tile, y0 = (t / tx) * tile;
+        double num = 0.0, den = 0.0;
+        for (int y = y0; y < std::min(h, y0 + tile); ++y)
+            for (int x = x0; x < std::min(w, x0 + tile); ++x)
+                for (int half = 0; half < 2; ++half) {
+                    const HalfFrame& self = half ? b : a;
+                    const HalfFrame& other = half ? a : b;
+                    const float* g = half ? corrected_b : corrected_a;
+                    const double inv_d = inverse_denominator(self, other, x, y);
+                    for (int c = 0; c < 3; ++c) {
+                        const double z = self.at(Plane(kDenoisedR + c), x, y)[0];
+                        const double yo = other.at(Plane(kNoisyR + c), x, y)[0];
+                        const double gz = g[c * plane + size_t(y) * w + x] - z;
+                        num += (yo - z) * gz * inv_d;
+                        den += gz * gz * inv_d;
+                    }
+                }
+        weights[size_t(t)] = den > 0.0 ? float(std::clamp(num / den, 0.0, 1.0)) : 1.0f;
+    }
+    return weights;
+}
+
+void apply_safety_net(float* corrected, const HalfFrame& half, const std::vector<float>& weights,
+                      int tile) {
+    const int w = half.width(), h = half.height();
+    const int tx = (w + tile - 1) / tile;
+    const size_t plane = size_t(w) * h;
+#pragma omp parallel for schedule(static)
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const float alpha = weights[size_t(y / tile) * tx + size_t(x / tile)];
+            for (int c = 0; c < 3; ++c) {
+                float& g = corrected[c * plane + size_t(y) * w + x];
+                const float z = half.at(Plane(kDenoisedR + c), x, y)[0];
+                g = z + alpha * (g - z);
+            }
+        }
+}
+
+}  // namespace sspc

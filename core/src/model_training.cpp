@@ -1,0 +1,333 @@
+#include "model_training.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <numeric>
+
+#include "random.hpp"
+#include "sspc/error_estimate.hpp"
+#include "sspc/parameter_network.hpp"
+#include "sspc/patch_grid.hpp"
+
+namespace sspc {
+
+std::string Model::describe() const {
+    std::string f;
+    for (const std::string& n : features.names()) f += (f.empty() ? "" : "+") + n;
+    return "window " + std::to_string(window) + ", " + std::to_string(hidden_layers) + "x" +
+           std::to_string(hidden_width) + " network, " + (f.empty() ? "no features" : f);
+}
+
+std::vector<Plane> network_planes(const Features& f) {
+    std::vector<Plane> p = {kNoisyR, kNoisyG, kNoisyB};
+    if (f.albedo) p.insert(p.end(), {kAlbedoR, kAlbedoG, kAlbedoB});
+    if (f.visibility) p.push_back(kVisibility);
+    if (f.normal) p.insert(p.end(), {kNormalX, kNormalY, kNormalZ});
+    p.insert(p.end(), {kDenoisedR, kDenoisedG, kDenoisedB});
+    if (f.depth) p.push_back(kDepth);
+    return p;
+}
+
+namespace {
+
+// Copies `region` of each input plane of `half` into one NCHW image of the network batch.
+void gather_network_input(float* dst, const HalfFrame& half, const std::vector<Plane>& planes,
+                          const Region& region) {
+    const size_t plane_size = size_t(region.width) * region.height;
+    for (size_t c = 0; c < planes.size(); ++c)
+        for (int j = 0; j < region.height; ++j) {
+            const float* src = half.at(planes[c], region.x, region.y + j);
+            std::copy(src, src + region.width, dst + c * plane_size + size_t(j) * region.width);
+        }
+}
+
+// Patch images per network pass in training: 4 keep a 128^2 pass's activations (~40 MB for
+// the paper's network) near the caches, measured ~30 % faster than passing 32 at once.
+constexpr int kImagesPerNetworkPass = 4;
+
+// One network's training state and its step.
+struct Trainer {
+    const Frame& frame;
+    const ParamLayout& layout;
+    const Options& options;
+    int window;
+    const std::vector<Plane>& planes;
+    const std::vector<Region>& patches;
+    ParameterNetwork& network;
+    StageTimer& timer;
+    std::vector<float> input, grad;
+
+    // One Adam step on the patches `batch` (indices into `patches`); returns the loss
+    // L = 0.5 mean(A vs y_B) + 0.5 mean(B vs y_A). The 2n patch images (A's, then B's) go
+    // through network and combination a few at a time, their gradients accumulating, so
+    // that every activation stays in cache: the same step as one big batch, faster.
+    double step(const std::vector<int>& batch) {
+        const HalfFrame &a = frame.a, &b = frame.b;
+        const int n = int(batch.size()), p = options.patch_size;
+        const size_t in_size = size_t(network.padded_inputs()) * p * p;
+        const size_t out_size = size_t(layout.count) * p * p;
+        const int per_pass = std::min(kImagesPerNetworkPass, 2 * n);
+        input.resize(per_pass * in_size, 0.0f);  // padding channels stay zero
+        grad.resize(per_pass * out_size);
+        const float scale = float(0.5 / (double(n) * p * p * 3));
+        double loss = 0.0;
+        // Image i of the 2n is patch batch[i % n] of half A (i < n) or of half B.
+        auto patch = [&](int i) { return patches[size_t(batch[size_t(i % n)])]; };
+        for (int first = 0; first < 2 * n; first += per_pass) {
+            const int count = std::min(per_pass, 2 * n - first);
+#pragma omp parallel for schedule(static)
+            for (int i = 0; i < count; ++i)
+                gather_network_input(input.data() + i * in_size, first + i < n ? a : b, planes,
+                                     patch(first + i));
+            timer.lap("training: gather");
+            const float* params = network.forward(input.data(), count, p, p, true);
+            timer.lap("training: network forward");
+            for (int i = 0; i < count; ++i) {
+                const bool is_a = first + i < n;
+                loss +=
+                    combine_train(grad.data() + i * out_size, is_a ? a : b, is_a ? b : a, layout,
+                                  window, patch(first + i), params + i * out_size, scale);
+            }
+            timer.lap("training: combination");
+            network.backward(grad.data(), options.deterministic);
+            timer.lap("training: network backward");
+        }
+        network.adam_step(frame.learning_rate);
+        timer.lap("training: adam");
+        return loss * scale;
+    }
+};
+
+// The held-out checkerboard: tiles of the patch grid at stride = size, tile (px, py) in
+// fold (px + py) % 2.
+struct Folds {
+    int size = 0, sx = 0, sy = 0, nx = 0;
+    std::vector<Region> tiles;
+    Folds(int width, int height, int tile) : size(tile) {
+        tiles = patch_grid(width, height, tile, tile);
+        nx = (width + tile - 1) / tile;
+        sx = tiles.front().x, sy = tiles.front().y;
+    }
+    int fold_of_tile(size_t t) const { return int(t % size_t(nx) + t / size_t(nx)) % 2; }
+    int fold_of_pixel(int x, int y) const {
+        return ((x - sx) / size + (y - sy) / size) % 2;  // x - sx >= 0: offsets are <= 0
+    }
+    std::vector<Region> of_fold(int k) const {
+        std::vector<Region> r;
+        for (size_t t = 0; t < tiles.size(); ++t)
+            if (fold_of_tile(t) == k) r.push_back(tiles[t]);
+        return r;
+    }
+};
+
+// The part of `r` inside a width×height image.
+Region clip(const Region& r, int width, int height) {
+    const int x0 = std::max(r.x, 0), y0 = std::max(r.y, 0);
+    const int x1 = std::min(r.x + r.width, width), y1 = std::min(r.y + r.height, height);
+    return {x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0)};
+}
+
+// g over `region` of `half` into `out` (3 planes of the frame), reading the parameters of
+// the pixels of `region` from `params` (layout.count planes of the frame).
+void combine_region(float* out, const HalfFrame& half, const ParamLayout& layout, int window,
+                    const Region& region, const float* params, std::vector<float>& scratch) {
+    const int w = half.width(), h = half.height();
+    const size_t plane = size_t(w) * h, rplane = size_t(region.width) * region.height;
+    scratch.resize(rplane * size_t(layout.count + 3));
+    float* rparams = scratch.data();
+    float* rout = scratch.data() + rplane * layout.count;
+    for (int c = 0; c < layout.count; ++c)
+        for (int j = 0; j < region.height; ++j) {
+            const float* src = params + c * plane + size_t(region.y + j) * w + region.x;
+            std::copy(src, src + region.width, rparams + c * rplane + size_t(j) * region.width);
+        }
+    combine(rout, half, layout, window, region, rparams);
+    for (int c = 0; c < 3; ++c)
+        for (int j = 0; j < region.height; ++j) {
+            const float* src = rout + c * rplane + size_t(j) * region.width;
+            std::copy(src, src + region.width,
+                      out + c * plane + size_t(region.y + j) * w + region.x);
+        }
+}
+
+// The network's raw outputs over the whole frame, for A then B (layout.count planes each).
+std::vector<float> infer_parameters(ParameterNetwork& network, const Frame& frame,
+                                    const std::vector<Plane>& planes, StageTimer& timer) {
+    const Region image{0, 0, frame.width, frame.height};
+    const size_t pixels = size_t(frame.width) * frame.height;
+    const size_t in_size = size_t(network.padded_inputs()) * pixels;
+    std::vector<float> input(2 * in_size, 0.0f);
+    gather_network_input(input.data(), frame.a, planes, image);
+    gather_network_input(input.data() + in_size, frame.b, planes, image);
+    timer.lap("inference: gather");
+    const float* out = network.forward(input.data(), 2, frame.height, frame.width, false);
+    timer.lap("inference: network");
+    return std::vector<float>(out, out + 2 * size_t(network.outputs()) * pixels);
+}
+
+bool held_out_possible(const Options& o, int width, int height) {
+    if (!o.held_out) return false;
+    const Folds folds(width, height, o.patch_size);
+    return folds.tiles.size() >= 2;
+}
+
+}  // namespace
+
+int training_ticks(const Options& o, int width, int height) {
+    const bool held_out = held_out_possible(o, width, height);
+    const int stride = o.held_out ? o.patch_size : o.patch_stride;
+    const int patches = int(patch_grid(width, height, o.patch_size, stride).size());
+    const int networks = held_out ? 2 : 1;
+    const int per_network = (patches + networks - 1) / networks;
+    const int steps = (per_network + o.batch_size - 1) / o.batch_size;
+    // Held out, each evaluation corrects the other fold; else the one network infers once.
+    const int evaluations = held_out ? (o.early_stopping_patience > 0 ? o.epochs : 1) : 2;
+    return networks * ((o.warmup_step ? 1 : 0) + o.epochs * steps + evaluations);
+}
+
+bool train_model(TrainedModel& result, const Frame& frame, const Model& model,
+                 const Options& options, StageTimer& timer, const TickFn& tick) {
+    const auto start = Clock::now();
+    result = TrainedModel{};
+    result.model = model;
+    const int width = frame.width, height = frame.height;
+    const size_t pixels = size_t(width) * height;
+    const ParamLayout layout = ParamLayout::make(options.setting, model.features);
+    const std::vector<Plane> planes = network_planes(model.features);
+    const bool held_out = held_out_possible(options, width, height);
+    const Folds folds(width, height, options.patch_size);
+    const int networks = held_out ? 2 : 1;
+    result.held_out = held_out;
+    result.corrected_a.assign(3 * pixels, 0.0f);
+    result.corrected_b.assign(3 * pixels, 0.0f);
+
+    // Which pixels each network predicts (and is scored on): the other fold's.
+    std::vector<unsigned char> scored(pixels, 1);
+    std::vector<float> error_a(pixels), error_b(pixels), candidate_a, candidate_b, scratch;
+    std::vector<std::vector<double>> losses(static_cast<size_t>(networks));
+
+    for (int k = 0; k < networks; ++k) {
+        const std::uint64_t seed = options.seed + 0x9E3779B97F4A7C15ull * std::uint64_t(k);
+        ParameterNetwork network(int(planes.size()), layout.count, model.hidden_layers,
+                                 model.hidden_width, seed);
+        result.network_parameters = network.parameter_count();
+        result.network_inputs = network.inputs();
+        result.network_outputs = network.outputs();
+        // Held out (even when the frame is too small for it) the grid is the tiles'.
+        const int stride = options.held_out ? options.patch_size : options.patch_stride;
+        const std::vector<Region> patches =
+            held_out ? folds.of_fold(k) : patch_grid(width, height, options.patch_size, stride);
+        std::vector<Region> predicted;  // clipped tiles of the other fold
+        if (held_out) {
+            for (const Region& t : folds.of_fold(1 - k)) {
+                const Region c = clip(t, width, height);
+                if (c.width > 0 && c.height > 0) predicted.push_back(c);
+            }
+            for (int y = 0; y < height; ++y)
+                for (int x = 0; x < width; ++x)
+                    scored[size_t(y) * width + x] = folds.fold_of_pixel(x, y) == 1 - k;
+        }
+        Trainer trainer{frame,   layout,  options, model.window, planes,
+                        patches, network, timer,   {},           {}};
+        const int count = int(patches.size());
+        SplitMix64 rng(seed ^ 0x5EEDC0FFEEull);  // a stream apart from the initialisation
+        if (options.warmup_step) {
+            std::vector<int> batch(size_t(std::min(options.batch_size, 16)));
+            for (int& i : batch) i = int(rng.below(std::uint32_t(count)));
+            result.warmup_loss += trainer.step(batch) / networks;
+            ++result.adam_steps;
+            if (!tick("warm-up")) return false;
+        }
+
+        // Held out: after every epoch, correct the other fold and keep the best epoch's
+        // output (early stopping); without early stopping only the last epoch is scored.
+        double best = std::numeric_limits<double>::infinity();
+        int since_best = 0, best_epoch = 0;
+        auto evaluate = [&](int epoch) {
+            const std::vector<float> params = infer_parameters(network, frame, planes, timer);
+            candidate_a.assign(3 * pixels, 0.0f), candidate_b.assign(3 * pixels, 0.0f);
+            for (const Region& r : predicted) {
+                combine_region(candidate_a.data(), frame.a, layout, model.window, r, params.data(),
+                               scratch);
+                combine_region(candidate_b.data(), frame.b, layout, model.window, r,
+                               params.data() + size_t(layout.count) * pixels, scratch);
+            }
+            timer.lap("held out: combination");
+            estimate_error(error_a.data(), candidate_a.data(), frame.a, frame.b);
+            estimate_error(error_b.data(), candidate_b.data(), frame.b, frame.a);
+            const double e = 0.5 * (masked_mean(error_a, &scored) + masked_mean(error_b, &scored));
+            result.estimate_per_epoch.push_back(e);  // network 0's epochs, then network 1's
+            if (e < best) {
+                best = e, since_best = 0;
+                best_epoch = epoch;
+                for (int c = 0; c < 3; ++c)
+                    for (size_t i = 0; i < pixels; ++i)
+                        if (scored[i]) {
+                            result.corrected_a[c * pixels + i] = candidate_a[c * pixels + i];
+                            result.corrected_b[c * pixels + i] = candidate_b[c * pixels + i];
+                        }
+            } else {
+                ++since_best;
+            }
+            timer.lap("held out: estimate");
+        };
+
+        std::vector<int> order(static_cast<size_t>(count));
+        for (int e = 0; e < options.epochs; ++e) {
+            std::iota(order.begin(), order.end(), 0);
+            for (int i = count - 1; i > 0; --i)  // Fisher-Yates
+                std::swap(order[size_t(i)], order[rng.below(std::uint32_t(i + 1))]);
+            const int per_epoch = (count + options.batch_size - 1) / options.batch_size;
+            double epoch_loss = 0.0;
+            for (int s = 0; s < per_epoch; ++s) {
+                const auto first = order.begin() + s * options.batch_size;
+                const auto last = order.begin() + std::min(count, (s + 1) * options.batch_size);
+                epoch_loss += trainer.step(std::vector<int>(first, last));
+                ++result.adam_steps;
+                if (!tick("epoch " + std::to_string(e + 1) + "/" + std::to_string(options.epochs)))
+                    return false;
+            }
+            losses[size_t(k)].push_back(epoch_loss / per_epoch);
+            result.epochs_run = std::max(result.epochs_run, e + 1);
+            if (held_out && (options.early_stopping_patience > 0 || e + 1 == options.epochs)) {
+                evaluate(e + 1);
+                if (!tick("held-out estimate")) return false;
+                if (options.early_stopping_patience > 0 &&
+                    since_best >= options.early_stopping_patience)
+                    break;
+            }
+        }
+        if (held_out && options.epochs == 0) evaluate(0);
+        result.best_epochs.push_back(held_out ? best_epoch : result.epochs_run);
+
+        if (!held_out) {  // the one network corrects the whole frame
+            const std::vector<float> params = infer_parameters(network, frame, planes, timer);
+            if (!tick("inference")) return false;
+            const Region image{0, 0, width, height};
+            combine(result.corrected_a.data(), frame.a, layout, model.window, image, params.data());
+            combine(result.corrected_b.data(), frame.b, layout, model.window, image,
+                    params.data() + size_t(layout.count) * pixels);
+            timer.lap("inference: combination");
+            if (!tick("inference")) return false;
+        }
+    }
+
+    // Mean loss per epoch over the networks that ran it.
+    for (size_t e = 0;; ++e) {
+        double sum = 0.0;
+        int n = 0;
+        for (const auto& l : losses)
+            if (e < l.size()) sum += l[e], ++n;
+        if (n == 0) break;
+        result.loss_per_epoch.push_back(sum / n);
+    }
+    // The estimate of what is kept: held out, every pixel was predicted out of fold.
+    estimate_error(error_a.data(), result.corrected_a.data(), frame.a, frame.b);
+    estimate_error(error_b.data(), result.corrected_b.data(), frame.b, frame.a);
+    result.estimate = 0.5 * (masked_mean(error_a, nullptr) + masked_mean(error_b, nullptr));
+    result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    timer.lap("held out: estimate");
+    return true;
+}
+
+}  // namespace sspc

@@ -1,0 +1,67 @@
+// Training one parameter network (or, held out, two) for one model of the combination, and
+// applying it to the frame: the training loop of METHOD.md, shared by every preset.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "sspc/combination.hpp"
+#include "sspc/half_frame.hpp"
+#include "sspc/options.hpp"
+#include "stage_timer.hpp"
+
+namespace sspc {
+
+/// Both halves of the frame, extended for the largest window any model will use.
+struct Frame {
+    HalfFrame a, b;
+    int width = 0, height = 0;
+    float learning_rate = 0.0f;  ///< lr = scale * sqrt(mean((y_A - y_B)^2 / 4))
+};
+
+/// What a model is: the choices `auto` makes; everything else comes from the options.
+struct Model {
+    int window = 19;
+    int hidden_layers = 8;
+    int hidden_width = 16;
+    Features features;  ///< a subset of the frame's
+    /// e.g. "window 13, 8x16 network, albedo+normal+visibility".
+    std::string describe() const;
+};
+
+/// A trained model applied to the frame.
+struct TrainedModel {
+    Model model;
+    std::vector<float> corrected_a, corrected_b;  ///< g_A and g_B: 3 planes each
+    /// Estimated relMSE of the corrected halves (error_estimate.hpp): on held-out tiles
+    /// only when options.held_out (unbiased), else over every pixel (in-sample, optimistic).
+    double estimate = 0.0;
+    std::vector<double> loss_per_epoch;      ///< mean over the networks when held out
+    std::vector<double> estimate_per_epoch;  ///< held out only
+    double warmup_loss = 0.0;
+    bool held_out = false;         ///< trained held out (false when the frame has a single tile)
+    int epochs_run = 0;            ///< most epochs any network trained (early stopping ends sooner)
+    std::vector<int> best_epochs;  ///< per network, the epoch kept (1-based; 0: untrained)
+    int adam_steps = 0;
+    long long network_parameters = 0;  ///< of one network
+    int network_inputs = 0, network_outputs = 0;
+    double seconds = 0.0;
+};
+
+/// One unit of work done (an Adam step, an evaluation, an inference); false cancels.
+using TickFn = std::function<bool(const std::string& stage)>;
+
+/// The network's input planes for a feature set, in METHOD.md's order
+/// concat[y, albedo, visibility, normal, z], then depth.
+std::vector<Plane> network_planes(const Features& features);
+
+/// Units of work train_model() reports through its TickFn for these options.
+int training_ticks(const Options& options, int width, int height);
+
+/// Trains `model` on `frame` as `options` say (held out or not, early stopping) and applies
+/// it to both halves. Returns false when `tick` cancelled (`result` is then incomplete).
+bool train_model(TrainedModel& result, const Frame& frame, const Model& model,
+                 const Options& options, StageTimer& timer, const TickFn& tick);
+
+}  // namespace sspc

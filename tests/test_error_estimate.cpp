@@ -1,0 +1,150 @@
+// The reference-free error estimate and the safety net built on it (error_estimate.hpp).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "known_frame.hpp"
+#include "sspc/error_estimate.hpp"
+
+namespace sspc::testing {
+namespace {
+
+struct Case {
+    const char* name;
+    std::vector<float> estimate, expected;
+};
+
+// The estimate and its expectation for the noisy half, the denoised half and a mixture of
+// both (which depends on y_A twice over), all made from half A.
+std::vector<Case> cases_of(const KnownFrame& f) {
+    const Halves h(f);
+    const size_t n = size_t(f.width) * f.height;
+    std::vector<float> mix(3 * n);
+    for (size_t i = 0; i < 3 * n; ++i) mix[i] = 0.3f * f.noisy[0][i] + 0.7f * f.denoised[0][i];
+    std::vector<Case> cases(3);
+    cases[0].name = "noisy half", cases[1].name = "denoised half", cases[2].name = "mixture";
+    for (Case& c : cases) c.estimate.resize(n);
+    estimate_error(cases[0].estimate.data(), HalfImage::Noisy, h.a, h.b);
+    cases[0].expected = expected_error(f.noisy[0], f);
+    estimate_error(cases[1].estimate.data(), HalfImage::Denoised, h.a, h.b);
+    cases[1].expected = expected_error(f.denoised[0], f);
+    estimate_error(cases[2].estimate.data(), planar(mix).data(), h.a, h.b);
+    cases[2].expected = expected_error(mix, f);
+    return cases;
+}
+
+TEST(ErrorEstimate, IsUnbiasedWhenTheDenominatorIsFreeOfNoise) {
+    // With a denoised image that carries no noise of either half, the denominator is fixed
+    // and the estimate is exactly unbiased: within a few standard errors of its expectation.
+    const KnownFrame f(160, 160, 0.5f, 7, /*noise_free_denoiser=*/true);
+    for (const Case& c : cases_of(f)) {
+        const Comparison r = compare(c.estimate, c.expected);
+        RecordProperty(std::string(c.name) + " estimate", std::to_string(r.estimate));
+        RecordProperty(std::string(c.name) + " expected", std::to_string(r.expected));
+        EXPECT_LT(std::abs(r.estimate - r.expected), 4.0 * r.standard_error)
+            << c.name << ": estimate " << r.estimate << ", expected " << r.expected
+            << ", standard error " << r.standard_error;
+        EXPECT_LT(r.standard_error, 0.1 * r.expected) << c.name << ": the check is too weak";
+    }
+}
+
+TEST(ErrorEstimate, IsNearlyUnbiasedWithARealDenoiser) {
+    // z_B in the denominator follows y_B's noise a little (here a 5x5 blur: 1/25 of it), so
+    // the estimate of the noisy half comes out a few per cent low; the bound stated in
+    // error_estimate.hpp's users (README) is 5 % on top of the noise of the estimate.
+    const KnownFrame f(160, 160, 0.5f, 7);
+    const std::vector<Case> cases = cases_of(f);
+    for (const Case& c : cases) {
+        const Comparison r = compare(c.estimate, c.expected);
+        EXPECT_LT(std::abs(r.estimate - r.expected), 0.05 * r.expected + 4.0 * r.standard_error)
+            << c.name << ": estimate " << r.estimate << ", expected " << r.expected;
+    }
+    // The estimates tell the images apart: the denoised half beats the noisy half.
+    EXPECT_LT(compare(cases[1].estimate, cases[1].expected).estimate,
+              compare(cases[0].estimate, cases[0].expected).estimate);
+}
+
+TEST(ErrorEstimate, ScoringAgainstTheSameHalfWouldBeBiased) {
+    // The independence of the other half is what makes the estimate work: against its own
+    // half, the noisy image would look perfect (a negative control for the test above).
+    const KnownFrame f(64, 64, 0.5f, 8);
+    const Halves h(f);
+    std::vector<float> own(size_t(f.width) * f.height);
+    estimate_error(own.data(), HalfImage::Noisy, h.a, h.a);
+    EXPECT_EQ(masked_mean(own, nullptr), 0.0);
+    const double truth = compare(own, expected_error(f.noisy[0], f)).expected;
+    EXPECT_GT(truth, 0.05);
+}
+
+TEST(ErrorEstimate, MaskedMeanCountsOnlyMaskedPixels) {
+    const std::vector<float> map = {1, 2, 3, 4};
+    const std::vector<unsigned char> mask = {1, 0, 0, 1};
+    EXPECT_DOUBLE_EQ(masked_mean(map, &mask), 2.5);
+    EXPECT_DOUBLE_EQ(masked_mean(map, nullptr), 2.5);
+    const std::vector<unsigned char> none = {0, 0, 0, 0};
+    EXPECT_DOUBLE_EQ(masked_mean(map, &none), 0.0);
+}
+
+// Mean estimate over one tile of a per-pixel map.
+double tile_mean(const std::vector<float>& map, int width, int height, int tile, int t) {
+    const int tx = (width + tile - 1) / tile;
+    const int x0 = (t % tx) * tile, y0 = (t / tx) * tile;
+    double sum = 0.0;
+    int n = 0;
+    for (int y = y0; y < std::min(height, y0 + tile); ++y)
+        for (int x = x0; x < std::min(width, x0 + tile); ++x)
+            sum += map[size_t(y) * width + x], ++n;
+    return sum / n;
+}
+
+TEST(SafetyNet, IsNeverEstimatedWorseThanTheDenoisedImageOnAnyTile) {
+    const KnownFrame f(70, 50, 0.5f, 9);  // tiles of 16: the last row and column are partial
+    const Halves h(f);
+    const size_t n = size_t(f.width) * f.height;
+    // A "correction" that is good in some places and bad in others.
+    std::vector<float> ga = planar(f.noisy[0]), gb = planar(f.noisy[1]);
+    for (size_t i = 0; i < 3 * n; ++i) {
+        const float t = f.truth[i % n * 3 + i / n];
+        if ((i % n) % 3 == 0) ga[i] = gb[i] = t;  // perfect pixels
+    }
+    const int tile = 16;
+    const std::vector<float> w = safety_net_weights(ga.data(), gb.data(), h.a, h.b, tile);
+    ASSERT_EQ(w.size(), size_t(5 * 4));
+    std::vector<float> blended_a = ga, blended_b = gb;
+    apply_safety_net(blended_a.data(), h.a, w, tile);
+    apply_safety_net(blended_b.data(), h.b, w, tile);
+    std::vector<float> ea(n), eb(n), da(n), db(n);
+    estimate_error(ea.data(), blended_a.data(), h.a, h.b);
+    estimate_error(eb.data(), blended_b.data(), h.b, h.a);
+    estimate_error(da.data(), HalfImage::Denoised, h.a, h.b);
+    estimate_error(db.data(), HalfImage::Denoised, h.b, h.a);
+    for (int t = 0; t < int(w.size()); ++t) {
+        EXPECT_GE(w[size_t(t)], 0.0f);
+        EXPECT_LE(w[size_t(t)], 1.0f);
+        const double blended =
+            tile_mean(ea, f.width, f.height, tile, t) + tile_mean(eb, f.width, f.height, tile, t);
+        const double denoised =
+            tile_mean(da, f.width, f.height, tile, t) + tile_mean(db, f.width, f.height, tile, t);
+        EXPECT_LE(blended, denoised + 1e-5 * std::abs(denoised)) << "tile " << t;
+    }
+}
+
+TEST(SafetyNet, KeepsAGoodCorrectionAndDropsABadOne) {
+    const KnownFrame f(64, 64, 0.5f, 10);
+    const Halves h(f);
+    const std::vector<float> truth = planar(f.truth);
+    std::vector<float> garbage = planar(f.denoised[0]);
+    for (float& v : garbage) v += 30.0f;
+    for (float alpha : safety_net_weights(truth.data(), truth.data(), h.a, h.b, 16))
+        EXPECT_GT(alpha, 0.8f);
+    for (float alpha : safety_net_weights(garbage.data(), garbage.data(), h.a, h.b, 16))
+        EXPECT_LT(alpha, 0.02f);
+    // Where the correction changed nothing there is nothing to choose: keep it.
+    const std::vector<float> za = planar(f.denoised[0]), zb = planar(f.denoised[1]);
+    for (float alpha : safety_net_weights(za.data(), zb.data(), h.a, h.b, 16))
+        EXPECT_EQ(alpha, 1.0f);
+}
+
+}  // namespace
+}  // namespace sspc::testing
