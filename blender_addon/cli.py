@@ -85,7 +85,7 @@ def parse_args(argv):
     p.add_argument("--keep-seeds", action="store_true",
                    help="keep the two seed renders beside each output")
     g = p.add_argument_group("correction (default: the scene's add-on settings)")
-    g.add_argument("--preset", choices=("fast", "balanced", "paper"))
+    g.add_argument("--preset", choices=("fast", "balanced", "paper", "auto"))
     g.add_argument("--epochs", type=int)
     g.add_argument("--window", type=int)
     g.add_argument("--setting", choices=("A", "B", "C", "D"))

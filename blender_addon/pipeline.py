@@ -431,7 +431,7 @@ class Summary:
         self.skipped = []  # (frame, path) that existed already
         self.cancelled = False
         self.route = None
-        self.reports = {}  # frame -> report dict of sspc.correct_files()
+        self.last_report = None  # report dict of the last sspc.correct_files()
 
     def text(self):
         frames = [f for f, _ in self.written if f is not None]
@@ -445,7 +445,21 @@ class Summary:
             parts.append("%d skipped (output exists)" % len(self.skipped))
         if self.cancelled:
             parts.append("cancelled; nothing written for the frame in progress")
+        estimate = self.estimate_text()
+        if estimate:
+            parts.append(estimate)
         return ", ".join(parts)
+
+    def estimate_text(self):
+        """The last frame's reference-free error estimates, labelled as such ("" if none)."""
+        if not self.last_report:
+            return ""
+        layers = self.last_report.get("view_layers", [])
+        if not layers or not layers[0].get("estimates", {}).get("valid"):
+            return ""
+        e = layers[0]["estimates"]
+        return ("estimated relMSE per half, no reference: denoised %.4g, output %.4g%s"
+                % (e["denoised"], e["output"], "" if e["held_out"] else " (in-sample)"))
 
 
 last_summary = None

@@ -11,6 +11,7 @@ PRESET_VALUES = {
     "FAST": {"epochs": 5, "window": 11, "setting": "D"},
     "BALANCED": {"epochs": 20, "window": 13, "setting": "D"},
     "PAPER": {"epochs": 20, "window": 19, "setting": "D"},
+    "AUTO": {"epochs": 30, "window": 13, "setting": "D"},
 }
 
 PRESET_ITEMS = (
@@ -23,6 +24,10 @@ PRESET_ITEMS = (
     ("PAPER", "Paper",
      "Every official default (20 epochs, 19x19 window, 8x16 network): the best result, "
      "the slowest"),
+    ("AUTO", "Auto",
+     "Per frame, tries windows, network sizes and features and keeps the one with the "
+     "lowest reference-free held-out error estimate (up to 30 epochs, early stopping); "
+     "blends back to the denoised image wherever the correction is estimated worse"),
 )
 
 SETTING_ITEMS = (

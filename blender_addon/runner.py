@@ -92,7 +92,11 @@ class _Run:
             if isinstance(job.error, KeyboardInterrupt):
                 raise job.error
             raise _failure("Correction of %s" % what, job.error)
+        self.summary.last_report = job.report
         self.log("%s corrected in %.1f s: %s" % (what, job.seconds, job.output))
+        estimate = self.summary.estimate_text()
+        if estimate:
+            self.log("%s: %s" % (what, estimate))
         return True
 
 

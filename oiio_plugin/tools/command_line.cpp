@@ -89,6 +89,19 @@ bool parse_command_line(int argc, const char* const* argv, CommandLine& out, std
         {"--patch-size", &sspc::Options::patch_size},
         {"--patch-stride", &sspc::Options::patch_stride},
         {"--batch-size", &sspc::Options::batch_size},
+        {"--early-stopping", &sspc::Options::early_stopping_patience},
+        {"--safety-tile", &sspc::Options::safety_tile},
+    };
+    // Switches that set one engine option.
+    const std::map<std::string, std::function<void(sspc::Options&)>> switches = {
+        {"--deterministic", [](sspc::Options& o) { o.deterministic = true; }},
+        {"--no-warmup", [](sspc::Options& o) { o.warmup_step = false; }},
+        {"--held-out", [](sspc::Options& o) { o.held_out = true; }},
+        {"--safety-net", [](sspc::Options& o) { o.safety_net = true; }},
+        {"--no-safety-net", [](sspc::Options& o) { o.safety_net = false; }},
+        {"--no-albedo", [](sspc::Options& o) { o.use_albedo = false; }},
+        {"--no-normal", [](sspc::Options& o) { o.use_normal = false; }},
+        {"--no-visibility", [](sspc::Options& o) { o.use_visibility = false; }},
     };
     std::map<std::string, bool*> flags = {
         {"-v", &cl.verbose},
@@ -103,7 +116,7 @@ bool parse_command_line(int argc, const char* const* argv, CommandLine& out, std
         {"--overwrite-input", &cl.overwrite_input},
     };
     const std::vector<std::string> value_options = {"--threads", "--setting", "--seed",
-                                                    "--learning-rate-scale"};
+                                                    "--learning-rate-scale", "--time-budget"};
 
     bool only_positional = false;
     for (int i = 1; i < argc; ++i) {
@@ -125,10 +138,8 @@ bool parse_command_line(int argc, const char* const* argv, CommandLine& out, std
             strings.count(arg) || ints.count(arg) ||
             std::find(value_options.begin(), value_options.end(), arg) != value_options.end();
         if (!takes_value) {
-            if (arg == "--deterministic") {
-                overrides.edits.push_back([](sspc::Options& o) { o.deterministic = true; });
-            } else if (arg == "--no-warmup") {
-                overrides.edits.push_back([](sspc::Options& o) { o.warmup_step = false; });
+            if (auto sw = switches.find(arg); sw != switches.end()) {
+                overrides.edits.push_back(sw->second);
             } else if (auto f = flags.find(arg); f != flags.end()) {
                 *f->second = true;
             } else {
@@ -189,6 +200,13 @@ bool parse_command_line(int argc, const char* const* argv, CommandLine& out, std
                 return false;
             }
             overrides.edits.push_back([scale](sspc::Options& o) { o.learning_rate_scale = scale; });
+        } else if (arg == "--time-budget") {
+            float seconds = 0;
+            if (!parse_float(value, seconds) || seconds < 0) {
+                error = "--time-budget needs a number of seconds >= 0 (got '" + value + "')";
+                return false;
+            }
+            overrides.edits.push_back([seconds](sspc::Options& o) { o.time_budget = seconds; });
         }
     }
     if (cl.help || cl.version) {
@@ -245,6 +263,19 @@ std::string usage_text() {
            "  --hidden-layers N  --hidden-width N  --patch-size N  --patch-stride N\n"
            "  --batch-size N  --learning-rate-scale X  --no-warmup\n"
            "                          override single options of the preset\n"
+           "  --no-albedo  --no-normal  --no-visibility\n"
+           "                          leave a feature out of the model\n"
+           "  --held-out              train two networks on a checkerboard of patch-size\n"
+           "                          tiles, each correcting the tiles it never saw\n"
+           "  --early-stopping N      with --held-out: stop after N epochs without a lower\n"
+           "                          held-out error estimate (0: never)\n"
+           "  --safety-net, --no-safety-net\n"
+           "                          blend tiles back to the denoised image where that lowers\n"
+           "                          the estimated error (on in auto)\n"
+           "  --safety-tile N         the safety net's tile side (default 16)\n"
+           "  --time-budget SECONDS   auto: try further models only while time is left\n"
+           "Every run prints reference-free error estimates (each half against the other\n"
+           "half's noisy image): relMSE of a half-budget image, for comparing, not measuring.\n"
            "\n"
            "Passes (Blender multilayer names <ViewLayer>.<Pass>.<R|G|B|A|X|Y|Z>):\n"
            "  --view-layer NAME|all   the view layer to correct (default: the first)\n"

@@ -68,6 +68,22 @@ void say(const RunHooks& hooks, const std::string& text) {
     else
         std::fprintf(stderr, "sspc: %s\n", text.c_str());
 }
+// One line with the report's reference-free estimates, labelled as estimates.
+std::string estimate_text(const sspc::Report& r) {
+    const sspc::ErrorEstimates& e = r.estimates;
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "estimated relMSE per half, no reference (%s): noisy %.4g, denoised %.4g, "
+                  "corrected %.4g, output %.4g",
+                  e.held_out ? "held out" : "in-sample, optimistic for the correction", e.noisy,
+                  e.denoised, e.corrected, e.output);
+    std::string s = text;
+    if (r.safety_net_tiles > 0)
+        s += "; safety net: " + std::to_string(r.safety_net_denoised) + " of " +
+             std::to_string(r.safety_net_tiles) + " tiles back to the denoised image";
+    return s;
+}
+
 void note(const CommandLine& cl, const RunHooks& hooks, const std::string& text) {
     if (!cl.quiet) say(hooks, text);
 }
@@ -346,6 +362,9 @@ RunResult run_sspc(const CommandLine& cl, const RunHooks& hooks) {
                    " s (features: " + join(o.report.features) + "; " +
                    std::to_string(o.report.adam_steps) + " Adam steps; " +
                    std::to_string(o.report.threads) + " threads, " + o.report.simd_target + ")");
+        note(cl, hooks, layer_label(layers[i]) + ": " + estimate_text(o.report));
+        if (!o.report.selection.empty())
+            note(cl, hooks, layer_label(layers[i]) + ": auto chose " + o.report.selection);
         if (keep_linear &&
             !measure_layer(in, references[i], cl.reference, reference_passes[i], o, error))
             return failed(error);

@@ -24,6 +24,9 @@ def test_same_pixels_as_the_command():
     assert bpy.ops.sspc.correct_files(seed_a=SEED_A, seed_b=SEED_B, output=ours) == \
         {"FINISHED"}
     assert addon.pipeline.last_summary.written == [(None, ours)]
+    # The operator's summary carries the reference-free estimates, labelled as such.
+    summary = addon.pipeline.last_summary.text()
+    assert "estimated relMSE per half, no reference: denoised" in summary, summary
 
     options = addon.pipeline.correction_options(scene.sspc)
     args = addon.pipeline.cli_arguments(options)

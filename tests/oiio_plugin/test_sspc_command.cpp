@@ -521,3 +521,44 @@ TEST(SspcCommand, UnknownColorspaceIsAnErrorListingTheConfigsSpaces) {
 #endif
 
 }  // namespace
+
+namespace {
+
+TEST_F(SspcOutput, TheReportHoldsTheReferenceFreeEstimatesLabelledAsSuch) {
+    std::ifstream in(report_);
+    const std::string json((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(json.find("\"estimates\": {\"what\": \"reference-free estimated relMSE of "
+                        "half-budget images"),
+              std::string::npos)
+        << json;
+    EXPECT_NE(json.find("\"valid\": true"), std::string::npos);
+}
+
+TEST(SspcCommand, AutoPresetSaysWhatItChoseAndUsesTheSafetyNet) {
+    ScratchDir dir;
+    const auto r = run_sspc(
+        std::vector<std::string>{kSeedA, kSeedB, "-o", dir.file("out.exr"), "--preset", "auto",
+                                 "--epochs", "1", "--hidden-width", "8", "--time-budget", "0.001"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("auto chose window 13, 8x8 network"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("estimated relMSE per half, no reference (held out): noisy "),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("tiles back to the denoised image"), std::string::npos) << r.err;
+}
+
+TEST(SspcCommand, TimeBudgetMustBeANonNegativeNumber) {
+    const auto r = run_sspc({kSeedA, kSeedB, "-o", "x.exr", "--time-budget", "-1"});
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("--time-budget needs a number of seconds >= 0 (got '-1')"),
+              std::string::npos)
+        << r.err;
+}
+
+TEST(SspcCommand, EarlyStoppingWithoutHeldOutIsAUsageErrorNamingTheOption) {
+    const auto r = run_sspc({kSeedA, kSeedB, "-o", "x.exr", "--early-stopping", "3"});
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_NE(r.err.find("early_stopping_patience needs held_out"), std::string::npos) << r.err;
+}
+
+}  // namespace
