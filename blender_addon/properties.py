@@ -11,7 +11,7 @@ PRESET_VALUES = {
     "FAST": {"epochs": 5, "window": 11, "setting": "D"},
     "BALANCED": {"epochs": 20, "window": 13, "setting": "D"},
     "PAPER": {"epochs": 20, "window": 19, "setting": "D"},
-    "AUTO": {"epochs": 30, "window": 13, "setting": "D"},
+    "AUTO": {"epochs": 20, "window": 13, "setting": "D"},
 }
 
 PRESET_ITEMS = (
@@ -26,7 +26,7 @@ PRESET_ITEMS = (
      "the slowest"),
     ("AUTO", "Auto",
      "Per frame, tries windows, network sizes and features and keeps the one with the "
-     "lowest reference-free held-out error estimate (up to 30 epochs, early stopping); "
+     "lowest reference-free held-out error estimate (up to 20 epochs, early stopping); "
      "blends back to the denoised image wherever the correction is estimated worse"),
 )
 

@@ -33,8 +33,11 @@ Options balanced_options() {
     return o;
 }
 Options paper_options() { return Options{}; }
-// Candidates are trained held-out on 64² tiles (a quarter of the paper's pixels per epoch,
-// more Adam steps with batches of 4) and scored without a reference; see model_selection.cpp.
+// Candidates are trained held out on 64² tiles (a quarter of the paper's pixels per epoch,
+// more Adam steps with batches of 4), stopped early by the held-out estimate and scored
+// without a reference; see model_selection.cpp. Chosen on ../shared/data (RESULTS.md):
+// 64² tiles beat 128² ones at the same cost, and 20 epochs with patience 3 cost less than
+// the paper's run on average.
 Options auto_options() {
     Options o;
     o.preset = "auto";
@@ -42,8 +45,8 @@ Options auto_options() {
     o.held_out = true;
     o.patch_size = 64;
     o.batch_size = 4;
-    o.epochs = 30;
-    o.early_stopping_patience = 4;
+    o.epochs = 20;
+    o.early_stopping_patience = 3;
     o.warmup_step = false;
     o.window = 13;
     o.safety_net = true;
