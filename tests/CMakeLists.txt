@@ -12,6 +12,9 @@ add_executable(sspc_core_tests
 target_link_libraries(sspc_core_tests PRIVATE sspc::core hwy::hwy GTest::gtest_main)
 gtest_discover_tests(sspc_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core TIMEOUT 300)
 
+# The engine at numerical extremes (ctest -L extremes).
+add_subdirectory(extremes)
+
 # The OpenImageIO operator and the sspc command, and the end-to-end tests that read real
 # renders through it (only when oiio_plugin was built).
 if(TARGET sspc_cli)

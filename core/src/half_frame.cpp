@@ -1,5 +1,6 @@
 #include "sspc/half_frame.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace sspc {
@@ -69,7 +70,8 @@ HalfFrame::HalfFrame(const ImageView& noisy, const ImageView& denoised, const Im
                     ++inf_[p];
                     v = 0.0f;
                 }
-                if (s.clamp && !(v >= 0.0f)) v = 0.0f;
+                v = std::min(v, kMaxMagnitude);
+                v = s.clamp ? std::max(v, 0.0f) : std::max(v, -kMaxMagnitude);
                 clean[size_t(y) * width_ + x] = v;
             }
         }

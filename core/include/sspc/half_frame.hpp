@@ -57,9 +57,18 @@ struct Region {
 
 /// The buffers of one half as planar float32, extended beyond the image by the mirror rule
 /// over a `domain` rectangle, so that any window read inside the domain is a plain
-/// contiguous load. Colours are clamped to >= 0; non-finite samples become 0 (counted).
+/// contiguous load. Non-finite samples become 0 (counted); then colours are clamped to
+/// [0, kMaxMagnitude] and features to [-kMaxMagnitude, kMaxMagnitude].
 class HalfFrame {
   public:
+    /// The largest magnitude a sample keeps. The combination's output is a weighted mean of
+    /// u_i = y_i - slopes * differences, so |g| <= 7 M for samples bounded by M, and the
+    /// training loss of one pixel is at most 3 (8 M)^2 / 1e-2 = 1.9e4 M^2: float32 holds
+    /// that (3.4e38) up to M = 1.3e17. 1e16 leaves a margin and is far above any radiance a
+    /// renderer means (a firefly of FLT_MAX/4 would otherwise make the loss and the window
+    /// sums Inf, and squared feature differences overflow from 1.8e19 on).
+    static constexpr float kMaxMagnitude = 1e16f;
+
     /// Extra floats after each plane row so that a SIMD vector started at the last valid
     /// column stays inside the allocation (the kernel discards those lanes).
     static constexpr int kRowSlack = 64;
