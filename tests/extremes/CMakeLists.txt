@@ -7,3 +7,10 @@ target_include_directories(sspc_extremes_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(sspc_extremes_tests PRIVATE sspc::core hwy::hwy GTest::gtest_main)
 gtest_discover_tests(sspc_extremes_tests DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS extremes TIMEOUT 300)
+
+# PENDING a change to the learning rate in core/src/correct.cpp (see the file's header): built
+# so that it keeps compiling, not registered with ctest until that change lands. Then move
+# the file into sspc_extremes_tests above.
+add_executable(sspc_extremes_pending_tests test_firefly_learning_rate.cpp)
+target_include_directories(sspc_extremes_pending_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(sspc_extremes_pending_tests PRIVATE sspc::core GTest::gtest_main)

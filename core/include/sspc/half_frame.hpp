@@ -61,13 +61,15 @@ struct Region {
 /// [0, kMaxMagnitude] and features to [-kMaxMagnitude, kMaxMagnitude].
 class HalfFrame {
   public:
-    /// The largest magnitude a sample keeps. The combination's output is a weighted mean of
-    /// u_i = y_i - slopes * differences, so |g| <= 7 M for samples bounded by M, and the
-    /// training loss of one pixel is at most 3 (8 M)^2 / 1e-2 = 1.9e4 M^2: float32 holds
-    /// that (3.4e38) up to M = 1.3e17. 1e16 leaves a margin and is far above any radiance a
-    /// renderer means (a firefly of FLT_MAX/4 would otherwise make the loss and the window
-    /// sums Inf, and squared feature differences overflow from 1.8e19 on).
-    static constexpr float kMaxMagnitude = 1e16f;
+    /// The largest magnitude a sample keeps: 1e10, a hundred times the brightest firefly a
+    /// renderer plausibly writes, and small enough for float32 training. Without a clamp a
+    /// sample of FLT_MAX/4 makes the window sums, the loss and squared feature differences
+    /// Inf even without training. In training magnitudes compound: the loss gradient grows
+    /// with M, the centre weight's gradient with M^2 (it multiplies y_c - g) and the first
+    /// layer's weight gradient with M^3 (times the input). Measured on the extremes suite's
+    /// firefly frames (with a firefly-proof learning rate): a clamp at 1e12 trains, 1e14 gives
+    /// an Inf loss. 1e10 keeps two orders of magnitude of margin.
+    static constexpr float kMaxMagnitude = 1e10f;
 
     /// Extra floats after each plane row so that a SIMD vector started at the last valid
     /// column stays inside the allocation (the kernel discards those lanes).
