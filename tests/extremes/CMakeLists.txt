@@ -1,6 +1,7 @@
 # Numerical extremes (issue 7): fireflies, black frames, NaN/Inf in every buffer, denormals,
 # degenerate features and sizes, gradients where the weights underflow. Label "extremes".
 add_executable(sspc_extremes_tests
+    test_gradient_extremes.cpp
     test_value_extremes.cpp
 )
 target_include_directories(sspc_extremes_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
