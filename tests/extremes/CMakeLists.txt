@@ -2,6 +2,7 @@
 # degenerate features and sizes, gradients where the weights underflow. Label "extremes".
 add_executable(sspc_extremes_tests
     test_gradient_extremes.cpp
+    test_size_extremes.cpp
     test_value_extremes.cpp
 )
 target_include_directories(sspc_extremes_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
