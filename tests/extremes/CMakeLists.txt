@@ -10,6 +10,19 @@ target_link_libraries(sspc_extremes_tests PRIVATE sspc::core hwy::hwy GTest::gte
 gtest_discover_tests(sspc_extremes_tests DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS extremes TIMEOUT 300)
 
+# Float32 against float64 on the example frame (read through the OpenImageIO operator's loader).
+if(TARGET sspc::oiio)
+    add_executable(sspc_extremes_precision_tests test_float_precision.cpp)
+    target_include_directories(sspc_extremes_precision_tests
+        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+    target_link_libraries(sspc_extremes_precision_tests
+        PRIVATE sspc::oiio sspc::core GTest::gtest_main)
+    target_compile_definitions(sspc_extremes_precision_tests
+        PRIVATE SSPC_EXAMPLE_DATA="${PROJECT_SOURCE_DIR}/examples/data")
+    gtest_discover_tests(sspc_extremes_precision_tests DISCOVERY_TIMEOUT 60
+        PROPERTIES LABELS extremes TIMEOUT 300)
+endif()
+
 # PENDING a change to the learning rate in core/src/correct.cpp (see the file's header): built
 # so that it keeps compiling, not registered with ctest until that change lands. Then move
 # the file into sspc_extremes_tests above.
