@@ -5,6 +5,7 @@ include(GoogleTest)
 add_executable(sspc_oiio_tests
     test_blender_passes.cpp
     test_post_correct.cpp
+    test_post_correct_border_roi.cpp
     test_sspc_command.cpp
     test_support.cpp
 )
