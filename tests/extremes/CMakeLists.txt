@@ -6,7 +6,7 @@ add_executable(sspc_extremes_tests
     test_value_extremes.cpp
 )
 target_include_directories(sspc_extremes_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(sspc_extremes_tests PRIVATE sspc::core hwy::hwy GTest::gtest_main)
+target_link_libraries(sspc_extremes_tests PRIVATE sspc::core GTest::gtest_main)
 gtest_discover_tests(sspc_extremes_tests DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS extremes TIMEOUT 300)
 

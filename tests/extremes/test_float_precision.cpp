@@ -2,7 +2,7 @@
 // frame against the scalar oracle instantiated on double, with the same per-pixel parameters,
 // in the paper's setting D with its 19x19 window. Prints and records the largest relative
 // difference and checks it against the bound derived below; the oracle instantiated on float
-// is measured beside it, to show the SIMD kernel is no worse than plain float arithmetic.
+// (plain scalar float arithmetic) is measured beside it for comparison.
 #include <gtest/gtest.h>
 
 #include <OpenImageIO/imagebuf.h>
