@@ -57,9 +57,20 @@ struct Region {
 
 /// The buffers of one half as planar float32, extended beyond the image by the mirror rule
 /// over a `domain` rectangle, so that any window read inside the domain is a plain
-/// contiguous load. Colours are clamped to >= 0; non-finite samples become 0 (counted).
+/// contiguous load. Non-finite samples become 0 (counted); then colours are clamped to
+/// [0, kMaxMagnitude] and features to [-kMaxMagnitude, kMaxMagnitude].
 class HalfFrame {
   public:
+    /// The largest magnitude a sample keeps: 1e10, a hundred times the brightest firefly a
+    /// renderer plausibly writes, and small enough for float32 training. Without a clamp a
+    /// sample of FLT_MAX/4 makes the window sums, the loss and squared feature differences
+    /// Inf even without training. In training magnitudes compound: the loss gradient grows
+    /// with M, the centre weight's gradient with M^2 (it multiplies y_c - g) and the first
+    /// layer's weight gradient with M^3 (times the input). Measured on the extremes suite's
+    /// firefly frames (with a firefly-proof learning rate): a clamp at 1e12 trains, 1e14 gives
+    /// an Inf loss. 1e10 keeps two orders of magnitude of margin.
+    static constexpr float kMaxMagnitude = 1e10f;
+
     /// Extra floats after each plane row so that a SIMD vector started at the last valid
     /// column stays inside the allocation (the kernel discards those lanes).
     static constexpr int kRowSlack = 64;
