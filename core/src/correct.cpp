@@ -106,6 +106,12 @@ void count_non_finite(Report& report, const HalfFrame& a, const HalfFrame& b) {
     }
 }
 
+// A half-difference |y_A - y_B| / 2 counts at most this much in the learning rate: one
+// firefly of 1e8 would otherwise set a step size that makes the network NaN after one step
+// (tests/extremes/test_firefly_learning_rate.cpp). No frame of ../shared/data reaches it (its
+// largest, on dof_monkeys at 32 spp, is 81), so real frames keep the official rate exactly.
+constexpr double kMaxHalfDifference = 100.0;
+
 // lr = scale * sqrt(mean((y_A - y_B)^2 / 4)), over the image's pixels and RGB.
 float learning_rate(const Frame& f, float scale) {
     double diff = 0.0;
@@ -113,7 +119,11 @@ float learning_rate(const Frame& f, float scale) {
         for (int y = 0; y < f.height; ++y) {
             const float* pa = f.a.at(Plane(kNoisyR + c), 0, y);
             const float* pb = f.b.at(Plane(kNoisyR + c), 0, y);
-            for (int x = 0; x < f.width; ++x) diff += double(pa[x] - pb[x]) * (pa[x] - pb[x]) / 4.0;
+            for (int x = 0; x < f.width; ++x) {
+                const double half =
+                    std::min(std::abs(double(pa[x] - pb[x])) / 2.0, kMaxHalfDifference);
+                diff += half * half;
+            }
         }
     return float(scale * std::sqrt(diff / (3.0 * f.width * f.height)));
 }

@@ -1,6 +1,7 @@
 # Numerical extremes (issue 7): fireflies, black frames, NaN/Inf in every buffer, denormals,
 # degenerate features and sizes, gradients where the weights underflow. Label "extremes".
 add_executable(sspc_extremes_tests
+    test_firefly_learning_rate.cpp
     test_gradient_extremes.cpp
     test_size_extremes.cpp
     test_value_extremes.cpp
@@ -22,10 +23,3 @@ if(TARGET sspc::oiio)
     gtest_discover_tests(sspc_extremes_precision_tests DISCOVERY_TIMEOUT 60
         PROPERTIES LABELS extremes TIMEOUT 300)
 endif()
-
-# PENDING a change to the learning rate in core/src/correct.cpp (see the file's header): built
-# so that it keeps compiling, not registered with ctest until that change lands. Then move
-# the file into sspc_extremes_tests above.
-add_executable(sspc_extremes_pending_tests test_firefly_learning_rate.cpp)
-target_include_directories(sspc_extremes_pending_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(sspc_extremes_pending_tests PRIVATE sspc::core GTest::gtest_main)

@@ -1,15 +1,11 @@
-// PENDING: fails until correct.cpp stops fireflies from setting the learning rate, so it is
-// built (sspc_extremes_pending_tests) but not registered with ctest; register it in
-// tests/extremes/CMakeLists.txt together with that change.
+// Fireflies must not set the learning rate.
 //
 // The learning rate is 0.01 sqrt(mean((yA - yB)^2 / 4)) (METHOD.md). One firefly of 1e8 in
-// each half of a 16x12 frame makes it ~1e4 instead of ~5e-3: the first Adam step moves every
-// weight by about that much, the next forward pass overflows and the network is NaN from
-// then on (the loss NaN, the output NaN). Fireflies of FLT_MAX/4 (1e10 after the clamp on
-// load, HalfFrame::kMaxMagnitude) do the same. The change that fixes it (tested with this file):
-// winsorise each sample's half-difference |yA - yB| / 2 at 100 before squaring, so that a
-// firefly counts like a bright but ordinary noisy sample. On the example frame the largest
-// half-difference is 6.9, so real frames keep the official learning rate exactly.
+// each half of a 16x12 frame would make it ~1e4 instead of ~5e-3: the first Adam step would
+// move every weight by about that much, the next forward pass overflow and the network be NaN
+// from then on. correct.cpp therefore winsorises each sample's half-difference |yA - yB| / 2
+// at 100 before squaring, so that a firefly counts like a bright but ordinary noisy sample;
+// real frames (../shared/data: at most 81) keep the official learning rate exactly.
 #include <gtest/gtest.h>
 
 #include <cfloat>
