@@ -37,6 +37,7 @@ add_library(sspc_oiio
     src/blender_passes.cpp
     src/channel_selection.cpp
     src/float_planes.cpp
+    src/image_size_limit.cpp
     src/post_correct.cpp
 )
 add_library(sspc::oiio ALIAS sspc_oiio)
@@ -48,6 +49,7 @@ target_compile_options(sspc_oiio PRIVATE -Wall -Wextra)
 # very same file route (pass rules, atomic write, output) as the `sspc` command.
 add_library(sspc_command STATIC
     tools/atomic_output_file.cpp
+    tools/checked_output_proxy.cpp
     tools/command_line.cpp
     tools/corrected_output.cpp
     tools/frame_inputs.cpp

@@ -4,7 +4,9 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <memory>
+#include <new>
 
 namespace sspc::oiio {
 
@@ -188,7 +190,8 @@ bool resolve_passes(const OIIO::ImageSpec& spec, std::string_view filename,
     return true;
 }
 
-OIIO::ImageBuf load_pass(const std::string& filename, std::string_view full_pass) {
+OIIO::ImageBuf load_pass(const std::string& filename, std::string_view full_pass,
+                         std::int64_t max_pixels) {
     OIIO::ImageBuf result;
     auto fail = [&](const std::string& why) {
         result.errorfmt("{}: cannot read pass '{}': {}", filename, full_pass, why);
@@ -205,6 +208,13 @@ OIIO::ImageBuf load_pass(const std::string& filename, std::string_view full_pass
     }
     const auto [lo, hi] = std::minmax_element(channels.begin(), channels.end());
     const int chbegin = *lo, chend = *hi + 1;
+    // The channel range is read whole, then the pass's channels are copied out of it.
+    const std::uint64_t bytes_per_pixel =
+        sizeof(float) * (size_t(chend - chbegin) + channels.size());
+    if (std::string m = oversized_image(spec, filename, max_pixels, bytes_per_pixel); !m.empty()) {
+        result.errorfmt("{} (pass '{}')", m, full_pass);
+        return result;
+    }
 
     OIIO::ImageSpec range_spec(spec.width, spec.height, chend - chbegin, OIIO::TypeFloat);
     range_spec.x = spec.x;
@@ -217,19 +227,25 @@ OIIO::ImageBuf load_pass(const std::string& filename, std::string_view full_pass
     range_spec.full_height = spec.full_height;
     range_spec.channelnames.assign(spec.channelnames.begin() + chbegin,
                                    spec.channelnames.begin() + chend);
-    OIIO::ImageBuf range(range_spec);
-    if (!in->read_image(0, 0, chbegin, chend, OIIO::TypeFloat, range.localpixels())) {
-        std::string why = in->geterror();
-        return fail(why.empty() ? "read failed" : why);
+    // Below the limits a buffer can still be more than the memory left: an error, not an abort.
+    try {
+        OIIO::ImageBuf range(range_spec);
+        if (!in->read_image(0, 0, chbegin, chend, OIIO::TypeFloat, range.localpixels())) {
+            std::string why = in->geterror();
+            return fail(why.empty() ? "read failed" : why);
+        }
+        std::vector<int> order;
+        std::vector<std::string> names;
+        for (int c : channels) {
+            order.push_back(c - chbegin);
+            names.push_back(split_channel_name(spec.channelnames[size_t(c)]).channel);
+        }
+        if (!OIIO::ImageBufAlgo::channels(result, range, int(order.size()), order, {}, names))
+            return fail(result.geterror());
+    } catch (const std::bad_alloc&) {
+        return fail("out of memory for " + std::to_string(spec.width) + "x" +
+                    std::to_string(spec.height) + " pixels");
     }
-    std::vector<int> order;
-    std::vector<std::string> names;
-    for (int c : channels) {
-        order.push_back(c - chbegin);
-        names.push_back(split_channel_name(spec.channelnames[size_t(c)]).channel);
-    }
-    if (!OIIO::ImageBufAlgo::channels(result, range, int(order.size()), order, {}, names))
-        return fail(result.geterror());
     OIIO::ImageSpec& out_spec = result.specmod();
     out_spec.alpha_channel = -1;
     out_spec.z_channel = -1;
@@ -241,18 +257,31 @@ OIIO::ImageBuf load_pass(const std::string& filename, std::string_view full_pass
     return result;
 }
 
-OIIO::ImageBuf load_image(const std::string& filename) {
-    OIIO::ImageBuf buf(filename);
-    if (!buf.read(0, 0, true, OIIO::TypeFloat)) {
-        std::string why = buf.geterror();
-        OIIO::ImageBuf failed;
-        failed.errorfmt("{}: cannot read: {}", filename, why.empty() ? "read failed" : why);
-        return failed;
+OIIO::ImageBuf load_image(const std::string& filename, std::int64_t max_pixels) {
+    auto failed = [&](const std::string& why) {
+        OIIO::ImageBuf buf;
+        buf.errorfmt("{}", why);
+        return buf;
+    };
+    OIIO::ImageBuf buf;
+    if (!buf.init_spec(filename, 0, 0)) {  // the header only, to check the size first
+        const std::string why = buf.geterror();
+        return failed(filename + ": cannot read: " + (why.empty() ? "read failed" : why));
     }
-    if (buf.deep()) {
-        OIIO::ImageBuf failed;
-        failed.errorfmt("{}: deep images are not supported", filename);
-        return failed;
+    if (buf.deep()) return failed(filename + ": deep images are not supported");
+    const OIIO::ImageSpec& spec = buf.spec();
+    if (std::string m = oversized_image(spec, filename, max_pixels,
+                                        sizeof(float) * std::uint64_t(std::max(spec.nchannels, 0)));
+        !m.empty())
+        return failed(m);
+    try {
+        if (!buf.read(0, 0, true, OIIO::TypeFloat)) {
+            const std::string why = buf.geterror();
+            return failed(filename + ": cannot read: " + (why.empty() ? "read failed" : why));
+        }
+    } catch (const std::bad_alloc&) {
+        return failed(filename + ": cannot read: out of memory for " + std::to_string(spec.width) +
+                      "x" + std::to_string(spec.height) + " pixels");
     }
     return buf;
 }

@@ -7,10 +7,20 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <utility>
 
 #include "interrupt_guard.hpp"
 
 namespace sspc::cli {
+
+namespace {
+
+std::string directory_of(const std::string& path) {
+    const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+    return dir.empty() ? "." : dir.string();
+}
+
+}  // namespace
 
 AtomicOutputFile::~AtomicOutputFile() { discard(); }
 
@@ -28,7 +38,7 @@ bool AtomicOutputFile::reserve(const std::string& target, std::string& error) {
         error = target + ": is a directory";
         return false;
     }
-    const std::string dir_text = dir.empty() ? "." : dir.string();
+    const std::string dir_text = directory_of(target);
     for (int attempt = 0; attempt < 100; ++attempt) {
         std::string temporary_name = "." + name + "." + std::to_string(getpid());
         if (attempt > 0) temporary_name.append("-").append(std::to_string(attempt));
@@ -36,9 +46,9 @@ bool AtomicOutputFile::reserve(const std::string& target, std::string& error) {
         const std::string candidate = (dir / temporary_name).string();
         const int fd = open(candidate.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
         if (fd >= 0) {
-            close(fd);
             target_ = target;
             temporary_ = candidate;
+            descriptor_ = fd;
             guard_slot_ = guard_temporary_path(candidate);
             committed_ = false;
             return true;
@@ -54,23 +64,45 @@ bool AtomicOutputFile::reserve(const std::string& target, std::string& error) {
 }
 
 bool AtomicOutputFile::commit(std::string& error) {
-    if (temporary_.empty() || committed_) {
+    if (temporary_.empty() || committed_ || descriptor_ < 0) {
         error = target_ + ": nothing to commit";
         return false;
     }
+    // Written data can still fail to reach the disk (a full or remote file system reports it
+    // only now); and without fsync a power loss after the rename could leave an empty target.
+    if (fsync(descriptor_) != 0 || close(std::exchange(descriptor_, -1)) != 0) {
+        error = target_ + ": cannot write '" + temporary_ + "': " + std::strerror(errno);
+        discard();
+        return false;
+    }
     if (std::rename(temporary_.c_str(), target_.c_str()) != 0) {
-        error =
-            target_ + ": cannot rename '" + temporary_ + "' into place: " + std::strerror(errno);
+        const int rename_errno = errno;
+        const std::string dir = directory_of(target_);
+        std::error_code ec;
+        std::string why = std::strerror(rename_errno);
+        if (rename_errno == ENOENT)
+            why = std::filesystem::is_directory(dir, ec)
+                      ? "the temporary file was removed during the run"
+                      : "the directory '" + dir + "' was removed during the run";
+        error = target_ + ": cannot rename '" + temporary_ + "' into place: " + why;
         discard();
         return false;
     }
     committed_ = true;
     forget_temporary_path(guard_slot_);
     guard_slot_ = -1;
+    // The rename itself reaches the disk with the directory; the target is in place either way,
+    // so a failure here (rare: an I/O error) only weakens durability and is not reported.
+    const int dir_fd = open(directory_of(target_).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dir_fd >= 0) {
+        fsync(dir_fd);
+        close(dir_fd);
+    }
     return true;
 }
 
 void AtomicOutputFile::discard() {
+    if (descriptor_ >= 0) close(std::exchange(descriptor_, -1));
     if (!temporary_.empty() && !committed_) std::remove(temporary_.c_str());
     forget_temporary_path(guard_slot_);
     guard_slot_ = -1;

@@ -6,9 +6,13 @@
 namespace sspc::cli {
 
 /// Owns a temporary file "<dir>/.<name>.<pid>.sspc-tmp<ext>" next to a target path. The file
-/// is created empty by reserve() (proving the directory is writable before any long work), is
-/// written by the caller, and becomes the target on commit(); destroying an uncommitted
-/// AtomicOutputFile removes it, and so does a hard interrupt (interrupt_guard.hpp).
+/// is created empty by reserve() (proving the directory is writable before any long work) and
+/// stays open: the caller writes through descriptor() (checked_output_proxy.hpp), so what is
+/// renamed is the very file reserved, even if the directory was replaced meanwhile. commit()
+/// flushes it to disk and renames it onto the target, so the target is at every moment either
+/// absent, its old content or the complete new file, whatever happens to the process.
+/// Destroying an uncommitted AtomicOutputFile removes the temporary file, and so does a hard
+/// interrupt (interrupt_guard.hpp); only a SIGKILL or a crash can leave it behind.
 class AtomicOutputFile {
   public:
     AtomicOutputFile() = default;
@@ -22,11 +26,14 @@ class AtomicOutputFile {
 
     /// The temporary file to write (empty before reserve()).
     const std::string& temporary_path() const { return temporary_; }
+    /// The open temporary file, for writing (-1 before reserve() and after commit()).
+    int descriptor() const { return descriptor_; }
     /// The final path.
     const std::string& target() const { return target_; }
 
-    /// Renames the temporary file onto the target. Returns false with `error` on failure
-    /// (the temporary file is then removed).
+    /// Flushes the temporary file to disk, closes it and renames it onto the target. Returns
+    /// false with `error` naming the target on failure (the temporary file is then removed),
+    /// e.g. "out/x.exr: cannot rename '...' into place: the directory 'out' was removed".
     bool commit(std::string& error);
 
     /// Removes the temporary file now (if any and not committed).
@@ -35,6 +42,7 @@ class AtomicOutputFile {
   private:
     std::string target_;
     std::string temporary_;
+    int descriptor_ = -1;
     int guard_slot_ = -1;
     bool committed_ = false;
 };

@@ -103,7 +103,7 @@ bool parse_command_line(int argc, const char* const* argv, CommandLine& out, std
         {"--overwrite-input", &cl.overwrite_input},
     };
     const std::vector<std::string> value_options = {"--threads", "--setting", "--seed",
-                                                    "--learning-rate-scale"};
+                                                    "--learning-rate-scale", "--max-pixels"};
 
     bool only_positional = false;
     for (int i = 1; i < argc; ++i) {
@@ -166,6 +166,11 @@ bool parse_command_line(int argc, const char* const* argv, CommandLine& out, std
         } else if (arg == "--threads") {
             if (!parse_integer(value, cl.threads) || cl.threads < 0) {
                 error = "--threads needs a whole number >= 0 (got '" + value + "')";
+                return false;
+            }
+        } else if (arg == "--max-pixels") {
+            if (!parse_integer(value, cl.max_pixels) || cl.max_pixels < 1) {
+                error = "--max-pixels needs a whole number >= 1 (got '" + value + "')";
                 return false;
             }
         } else if (arg == "--setting") {
@@ -236,6 +241,10 @@ std::string usage_text() {
            "  --threads N             worker threads (default 0: all cores)\n"
            "  -v, --verbose           say which passes are used, timings\n"
            "  -q, --quiet             no progress bar, no notes (errors only)\n"
+           "  --max-pixels N          refuse inputs whose data window holds more pixels\n"
+           "                          (default " +
+           std::to_string(oiio::kDefaultMaxPixels) +
+           ", 16384x16384)\n"
            "  -h, --help              this text;  --version: the version\n"
            "\n"
            "Correction:\n"

@@ -1,10 +1,12 @@
 // The `sspc` command's arguments: what they mean and how they are parsed.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "sspc/oiio/image_size_limit.hpp"
 #include "sspc/options.hpp"
 
 namespace sspc::cli {
@@ -21,10 +23,11 @@ struct CommandLine {
     std::string preset = "paper";    ///< --preset
     sspc::Options options;           ///< the preset with every override applied
     int threads = 0;                 ///< --threads (0: all cores)
-    bool verbose = false;            ///< -v
-    bool quiet = false;              ///< -q
-    bool help = false;               ///< --help
-    bool version = false;            ///< --version
+    std::int64_t max_pixels = oiio::kDefaultMaxPixels;  ///< --max-pixels: larger inputs refused
+    bool verbose = false;                               ///< -v
+    bool quiet = false;                                 ///< -q
+    bool help = false;                                  ///< --help
+    bool version = false;                               ///< --version
 
     std::string noisy_pass, denoised_pass, visibility_pass;  ///< pass overrides
     std::string view_layer;  ///< --view-layer: "" (the first), a name, or "all"

@@ -1,8 +1,11 @@
 #include "frame_inputs.hpp"
 
+#include <filesystem>
 #include <memory>
 
 #include "sspc/oiio/blender_passes.hpp"
+#include "sspc/oiio/channel_selection.hpp"
+#include "sspc/oiio/image_size_limit.hpp"
 
 namespace sspc::cli {
 
@@ -49,6 +52,31 @@ const std::string& resolved_pass(const oiio::ResolvedPasses& r, BufferKind kind)
     return r.noisy;
 }
 
+// The channels buffer `kind` is read from (as post_correct() picks them) and what it needs.
+oiio::ChannelRole channel_role(BufferKind kind) {
+    switch (kind) {
+        case BufferKind::Normal:
+            return oiio::ChannelRole::Vector;
+        case BufferKind::Visibility:
+            return oiio::ChannelRole::Scalar;
+        case BufferKind::Depth:
+            return oiio::ChannelRole::Depth;
+        default:
+            return oiio::ChannelRole::Colour;
+    }
+}
+
+const char* needed_channels(BufferKind kind) {
+    switch (channel_role(kind)) {
+        case oiio::ChannelRole::Colour:
+            return "R, G, B (or one grey channel)";
+        case oiio::ChannelRole::Vector:
+            return "X, Y, Z (or R, G, B)";
+        default:
+            return "at least one channel";
+    }
+}
+
 }  // namespace
 
 const char* buffer_kind_name(BufferKind kind) {
@@ -65,7 +93,16 @@ oiio::PassBuffers LayerInputs::half(int h) const {
             at(BufferKind::Normal), at(BufferKind::Visibility), at(BufferKind::Depth)};
 }
 
-bool read_exr_header(const std::string& filename, OIIO::ImageSpec& spec, std::string& error) {
+bool read_exr_header(const std::string& filename, std::int64_t max_pixels, OIIO::ImageSpec& spec,
+                     std::string& error) {
+    // OIIO calls an empty file "not an OpenEXR file", which sends the user looking for the
+    // wrong problem (an interrupted copy or render, usually).
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(filename, ec) &&
+        std::filesystem::file_size(filename, ec) == 0) {
+        error = filename + ": the file is empty (0 bytes)";
+        return false;
+    }
     std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(filename);
     if (!in) {
         std::string why = OIIO::geterror();
@@ -86,7 +123,8 @@ bool read_exr_header(const std::string& filename, OIIO::ImageSpec& spec, std::st
         error = filename + ": multi-part files are not supported (Blender writes one part)";
         return false;
     }
-    return true;
+    error = oiio::oversized_image(spec, filename, max_pixels, spec.pixel_bytes(true));
+    return error.empty();
 }
 
 std::string window_mismatch(const OIIO::ImageSpec& spec, std::string_view name,
@@ -127,10 +165,11 @@ bool load_layer_inputs(const CommandLine& cl, const std::array<OIIO::ImageSpec, 
             OIIO::ImageBuf& buf = in.buffers[size_t(h)][size_t(k)];
             std::string& source = in.sources[size_t(h)][size_t(k)];
             if (!file.empty()) {
-                buf = oiio::load_image(file);
+                buf = oiio::load_image(file, cl.max_pixels);
                 source = file;
             } else if (have_seeds && !resolved_pass(passes, kind).empty()) {
-                buf = oiio::load_pass(cl.seeds[size_t(h)], resolved_pass(passes, kind));
+                buf = oiio::load_pass(cl.seeds[size_t(h)], resolved_pass(passes, kind),
+                                      cl.max_pixels);
                 source = cl.seeds[size_t(h)] + ": " + resolved_pass(passes, kind);
                 if (h == 0 && kind == BufferKind::Noisy) in.noisy_pass_in_base = passes.noisy;
             } else {
@@ -142,6 +181,13 @@ bool load_layer_inputs(const CommandLine& cl, const std::array<OIIO::ImageSpec, 
             }
             if (std::string m = window_mismatch(buf.spec(), source, base, base_name); !m.empty()) {
                 error = m;
+                return false;
+            }
+            // Checked here, where the file and the pass are known (post_correct() would name
+            // only the buffer): e.g. an albedo pass that lost its B channel.
+            if (oiio::select_channels(buf.spec(), channel_role(kind)).empty()) {
+                error = source + " has channels " + oiio::channel_list(buf.spec()) + " but the " +
+                        buffer_kind_name(kind) + " needs " + needed_channels(kind);
                 return false;
             }
         }

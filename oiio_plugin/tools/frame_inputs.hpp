@@ -5,6 +5,7 @@
 #include <OpenImageIO/imagebuf.h>
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -36,9 +37,10 @@ struct LayerInputs {
 };
 
 /// Opens `filename` and checks it can be a seed or reference file: readable, OpenEXR, one
-/// part, not deep. Returns false with `error` naming the file ("x.png: not an OpenEXR file
-/// (png)").
-bool read_exr_header(const std::string& filename, OIIO::ImageSpec& spec, std::string& error);
+/// part, not deep, a data window of at most `max_pixels` pixels (image_size_limit.hpp).
+/// Returns false with `error` naming the file ("x.png: not an OpenEXR file (png)").
+bool read_exr_header(const std::string& filename, std::int64_t max_pixels, OIIO::ImageSpec& spec,
+                     std::string& error);
 
 /// "b.exr is 64x64+0+0 but a.exr is 128x128+0+0", or "" when the data windows agree.
 std::string window_mismatch(const OIIO::ImageSpec& spec, std::string_view name,

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cstring>
 #include <memory>
+#include <new>
+
+#include "sspc/oiio/image_size_limit.hpp"
 
 namespace sspc::cli {
 
@@ -50,7 +53,8 @@ int NativeImage::copy_channel(int from, const std::string& name) {
     return c;
 }
 
-bool read_native_image(const std::string& filename, NativeImage& out, std::string& error) {
+bool read_native_image(const std::string& filename, std::int64_t max_pixels, NativeImage& out,
+                       std::string& error) {
     std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(filename);
     if (!in) {
         error = filename + ": cannot read: " + OIIO::geterror();
@@ -71,35 +75,53 @@ bool read_native_image(const std::string& filename, NativeImage& out, std::strin
     if (spec.channelformats.empty())
         spec.channelformats.assign(size_t(spec.nchannels), spec.format);
 
-    const size_t pixels = image.pixel_count();
     std::vector<size_t> offset(size_t(spec.nchannels) + 1, 0);
     for (int c = 0; c < spec.nchannels; ++c)
         offset[size_t(c) + 1] = offset[size_t(c)] + spec.channelformats[size_t(c)].size();
     const size_t pixel_bytes = offset.back();
-    std::vector<std::byte> packed(pixels * pixel_bytes);
-    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeUnknown, packed.data())) {
-        const std::string why = in->geterror();
-        error = filename + ": cannot read pixels: " + (why.empty() ? "read failed" : why);
+    // The packed pixels and the planes are held at once: twice the file's pixel size.
+    if (std::string m = oiio::oversized_image(spec, filename, max_pixels, 2 * pixel_bytes);
+        !m.empty()) {
+        error = m;
         return false;
     }
-    image.planes.resize(size_t(spec.nchannels));
-    for (int c = 0; c < spec.nchannels; ++c) {
-        const size_t size = spec.channelformats[size_t(c)].size();
-        std::vector<std::byte>& plane = image.planes[size_t(c)];
-        plane.resize(pixels * size);
-        for (size_t p = 0; p < pixels; ++p)
-            std::memcpy(&plane[p * size], &packed[p * pixel_bytes + offset[size_t(c)]], size);
+    const size_t pixels = image.pixel_count();
+    // Below the limits a buffer can still be more than the memory left: an error, not an abort.
+    try {
+        std::vector<std::byte> packed(pixels * pixel_bytes);
+        if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeUnknown, packed.data())) {
+            const std::string why = in->geterror();
+            error = filename + ": cannot read pixels: " + (why.empty() ? "read failed" : why);
+            return false;
+        }
+        image.planes.resize(size_t(spec.nchannels));
+        for (int c = 0; c < spec.nchannels; ++c) {
+            const size_t size = spec.channelformats[size_t(c)].size();
+            std::vector<std::byte>& plane = image.planes[size_t(c)];
+            plane.resize(pixels * size);
+            for (size_t p = 0; p < pixels; ++p)
+                std::memcpy(&plane[p * size], &packed[p * pixel_bytes + offset[size_t(c)]], size);
+        }
+    } catch (const std::bad_alloc&) {
+        error = filename + ": cannot read pixels: out of memory for " + std::to_string(spec.width) +
+                "x" + std::to_string(spec.height) + " pixels";
+        return false;
     }
     out = std::move(image);
     return true;
 }
 
-bool write_native_image(const std::string& filename, const std::string& format_name,
-                        const NativeImage& image, std::string& error) {
+bool write_native_image(OIIO::Filesystem::IOProxy& file, const std::string& filename,
+                        const std::string& format_name, const NativeImage& image,
+                        std::string& error) {
     const OIIO::ImageSpec& spec = image.spec;
     std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(format_name);
     if (!out) {
         error = filename + ": no " + format_name + " writer: " + OIIO::geterror();
+        return false;
+    }
+    if (!out->supports("ioproxy") || !out->set_ioproxy(&file)) {
+        error = filename + ": the " + format_name + " writer cannot write through a proxy";
         return false;
     }
     const size_t pixels = image.pixel_count();
@@ -114,19 +136,22 @@ bool write_native_image(const std::string& filename, const std::string& format_n
         for (size_t p = 0; p < pixels; ++p)
             std::memcpy(&packed[p * pixel_bytes + offset[size_t(c)]], &plane[p * size], size);
     }
-    if (!out->open(filename, spec)) {
-        error = filename + ": cannot write: " + out->geterror();
+    // The proxy's own record of a failed write says why (e.g. "No space left on device")
+    // better than the writer's message; OpenEXR writes its last chunk and the offset table in
+    // close() and drops errors there, so a failure may be known only to the proxy.
+    auto failed = [&](const std::string& what, const std::string& writer_error) {
+        const std::string why = file.error();
+        error = filename + ": " + what + ": " + (!why.empty() ? why : writer_error);
         return false;
-    }
+    };
+    if (!out->open(filename, spec)) return failed("cannot write", out->geterror());
     if (!out->write_image(OIIO::TypeUnknown, packed.data())) {
-        error = filename + ": cannot write pixels: " + out->geterror();
+        const std::string writer_error = out->geterror();
         out->close();
-        return false;
+        return failed("cannot write pixels", writer_error);
     }
-    if (!out->close()) {
-        error = filename + ": cannot finish writing: " + out->geterror();
-        return false;
-    }
+    if (!out->close()) return failed("cannot finish writing", out->geterror());
+    if (!file.error().empty()) return failed("cannot write", "");
     return true;
 }
 

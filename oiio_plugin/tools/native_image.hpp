@@ -2,9 +2,11 @@
 // be rewritten with channels added and nothing else changed.
 #pragma once
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -32,12 +34,17 @@ struct NativeImage {
 };
 
 /// Reads subimage 0 of `filename` without any conversion. Returns false with `error` naming
-/// the file ("a.exr: cannot read pixels: ...") for unreadable, deep or multi-part files.
-bool read_native_image(const std::string& filename, NativeImage& out, std::string& error);
+/// the file ("a.exr: cannot read pixels: ...") for unreadable, deep or multi-part files and for
+/// data windows of more than `max_pixels` pixels (refused before anything is allocated).
+bool read_native_image(const std::string& filename, std::int64_t max_pixels, NativeImage& out,
+                       std::string& error);
 
-/// Writes `image` to `filename` with the OIIO writer `format_name` (e.g. "openexr"), whatever
-/// the file name's extension. Returns false with `error` naming the file on failure.
-bool write_native_image(const std::string& filename, const std::string& format_name,
-                        const NativeImage& image, std::string& error);
+/// Writes `image` through `file` (named `filename`; e.g. a CheckedOutputProxy) with the OIIO
+/// writer `format_name` (e.g. "openexr"), whatever the file name's extension. Returns false
+/// with `error` naming the file on failure, including a failed write the writer itself missed
+/// (an error recorded on `file`).
+bool write_native_image(OIIO::Filesystem::IOProxy& file, const std::string& filename,
+                        const std::string& format_name, const NativeImage& image,
+                        std::string& error);
 
 }  // namespace sspc::cli

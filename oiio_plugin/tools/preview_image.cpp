@@ -6,9 +6,10 @@
 
 namespace sspc::cli {
 
-bool write_preview(const std::string& path, const std::string& format_name,
-                   const std::vector<LayerOutcome>& layers, const ColorManagement& colour,
-                   const std::string& display, const std::string& view, std::string& error) {
+bool write_preview(OIIO::Filesystem::IOProxy& file, const std::string& path,
+                   const std::string& format_name, const std::vector<LayerOutcome>& layers,
+                   const ColorManagement& colour, const std::string& display,
+                   const std::string& view, std::string& error) {
     constexpr int kGap = 4;
     if (layers.empty()) {
         error = path + ": nothing to preview";
@@ -47,8 +48,12 @@ bool write_preview(const std::string& path, const std::string& format_name,
         error = path + ": " + error;
         return false;
     }
-    if (!canvas.write(path, OIIO::TypeUInt8, format_name)) {
-        error = path + ": cannot write: " + canvas.geterror();
+    canvas.set_write_ioproxy(&file);
+    const bool written = canvas.write(path, OIIO::TypeUInt8, format_name);
+    // A failed write the proxy saw is the better reason, and may be the only one (see
+    // checked_output_proxy.hpp).
+    if (const std::string why = file.error(); !written || !why.empty()) {
+        error = path + ": cannot write: " + (why.empty() ? canvas.geterror() : why);
         return false;
     }
     return true;

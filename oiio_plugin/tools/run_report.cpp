@@ -52,16 +52,11 @@ std::string run_report_json(const std::string& output, const std::vector<LayerOu
     return j;
 }
 
-bool write_text_file(const std::string& path, const std::string& text, std::string& error) {
-    std::FILE* f = std::fopen(path.c_str(), "wb");
-    if (!f) {
-        error = path + ": cannot write: " + std::strerror(errno);
-        return false;
-    }
-    const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-    const bool closed = std::fclose(f) == 0;
-    if (!written || !closed) {
-        error = path + ": cannot write: " + std::strerror(errno);
+bool write_text_file(OIIO::Filesystem::IOProxy& file, const std::string& path,
+                     const std::string& text, std::string& error) {
+    if (file.write(text.data(), text.size()) != text.size()) {
+        const std::string why = file.error();
+        error = path + ": cannot write: " + (why.empty() ? "short write" : why);
         return false;
     }
     return true;

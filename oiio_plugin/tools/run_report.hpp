@@ -2,6 +2,8 @@
 // from and the metrics.
 #pragma once
 
+#include <OpenImageIO/filesystem.h>
+
 #include <string>
 #include <vector>
 
@@ -13,7 +15,9 @@ namespace sspc::cli {
 /// Report::to_json() object with "view_layer", "inputs" and (with --reference) "metrics" added.
 std::string run_report_json(const std::string& output, const std::vector<LayerOutcome>& layers);
 
-/// Writes `text` to `path`. Returns false with `error` naming the file on failure.
-bool write_text_file(const std::string& path, const std::string& text, std::string& error);
+/// Writes `text` through `file` (the file `path`, e.g. a CheckedOutputProxy). Returns false
+/// with `error` naming the file on failure.
+bool write_text_file(OIIO::Filesystem::IOProxy& file, const std::string& path,
+                     const std::string& text, std::string& error);
 
 }  // namespace sspc::cli

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "atomic_output_file.hpp"
+#include "checked_output_proxy.hpp"
 #include "corrected_output.hpp"
 #include "frame_inputs.hpp"
 #include "interrupt_guard.hpp"
@@ -227,10 +228,11 @@ RunResult run_sspc(const CommandLine& cl, const RunHooks& hooks) {
     std::array<OIIO::ImageSpec, 2> seed_specs;
     if (have_seeds)
         for (size_t h = 0; h < 2; ++h)
-            if (!read_exr_header(cl.seeds[h], seed_specs[h], error)) return failed(error);
+            if (!read_exr_header(cl.seeds[h], cl.max_pixels, seed_specs[h], error))
+                return failed(error);
     const std::string& base_name = have_seeds ? cl.seeds[0] : cl.a.noisy;
     NativeImage base;
-    if (!read_native_image(base_name, base, error)) return failed(error);
+    if (!read_native_image(base_name, cl.max_pixels, base, error)) return failed(error);
     if (have_seeds)
         if (std::string m = window_mismatch(seed_specs[1], cl.seeds[1], base.spec, base_name);
             !m.empty())
@@ -282,7 +284,7 @@ RunResult run_sspc(const CommandLine& cl, const RunHooks& hooks) {
         for (size_t i = 0; i < layers.size(); ++i) {
             reference_passes[i] = reference_pass(reference_spec, cl.reference, layers[i], error);
             if (reference_passes[i].empty()) return failed(error);
-            OIIO::ImageBuf ref = oiio::load_pass(cl.reference, reference_passes[i]);
+            OIIO::ImageBuf ref = oiio::load_pass(cl.reference, reference_passes[i], cl.max_pixels);
             if (ref.has_error()) return failed(ref.geterror());
 #ifdef SSPC_HAVE_OCIO
             if (!cl.colorspace.empty() &&
@@ -359,17 +361,25 @@ RunResult run_sspc(const CommandLine& cl, const RunHooks& hooks) {
     // The files: all written beside their targets, then renamed together.
     if (!add_corrected_passes(base, outcomes, cl.replace_combined, error)) return failed(error);
     add_sspc_metadata(base.spec, cl.options, outcomes, cl.colorspace, cl.replace_combined);
-    if (!write_native_image(output_file.temporary_path(), "openexr", base, error))
+    // Each through its reserved descriptor, every write checked (checked_output_proxy.hpp).
+    CheckedOutputProxy output_writer(output_file.descriptor(), output_file.temporary_path());
+    if (!write_native_image(output_writer, output_file.temporary_path(), "openexr", base, error))
         return failed(cl.output + ": " + error);
     RunResult result;
     result.report_json = run_report_json(cl.output, outcomes);
-    if (!cl.report.empty() &&
-        !write_text_file(report_file.temporary_path(), result.report_json, error))
-        return failed(cl.report + ": " + error);
+    if (!cl.report.empty()) {
+        CheckedOutputProxy report_writer(report_file.descriptor(), report_file.temporary_path());
+        if (!write_text_file(report_writer, report_file.temporary_path(), result.report_json,
+                             error))
+            return failed(cl.report + ": " + error);
+    }
 #ifdef SSPC_HAVE_OCIO
-    if (!cl.preview.empty() &&
-        !write_preview(preview_file.temporary_path(), "", outcomes, colour, display, view, error))
-        return failed(cl.preview + ": " + error);
+    if (!cl.preview.empty()) {
+        CheckedOutputProxy preview_writer(preview_file.descriptor(), preview_file.temporary_path());
+        if (!write_preview(preview_writer, preview_file.temporary_path(), "", outcomes, colour,
+                           display, view, error))
+            return failed(cl.preview + ": " + error);
+    }
 #endif
     if (interrupt_requested()) return interrupted();
     if (!output_file.commit(error)) return failed(error);

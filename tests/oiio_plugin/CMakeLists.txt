@@ -4,11 +4,13 @@ include(GoogleTest)
 
 add_executable(sspc_oiio_tests
     test_blender_passes.cpp
+    test_malformed_files.cpp
+    test_output_faults.cpp
     test_post_correct.cpp
     test_sspc_command.cpp
     test_support.cpp
 )
-target_link_libraries(sspc_oiio_tests PRIVATE sspc::oiio GTest::gtest_main)
+target_link_libraries(sspc_oiio_tests PRIVATE sspc::oiio sspc::command GTest::gtest_main)
 target_compile_definitions(sspc_oiio_tests PRIVATE
     SSPC_CLI_PATH="$<TARGET_FILE:sspc_cli>"
     SSPC_EXAMPLE_DATA="${CMAKE_CURRENT_SOURCE_DIR}/../../examples/data"

@@ -1,5 +1,7 @@
 #include "test_support.hpp"
 
+#include "command_line.hpp"
+
 #include <OpenImageIO/imageio.h>
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -73,6 +75,20 @@ CommandResult run_sspc(const std::vector<std::string>& args) {
     r.out = read_all(out);
     r.err = read_all(err);
     return r;
+}
+
+sspc::cli::RunResult run_sspc_in_process(const std::vector<std::string>& args,
+                                         sspc::cli::RunHooks hooks) {
+    std::vector<const char*> argv = {"sspc"};
+    for (const std::string& a : args) argv.push_back(a.c_str());
+    sspc::cli::CommandLine cl;
+    sspc::cli::RunResult r;
+    if (!sspc::cli::parse_command_line(int(argv.size()), argv.data(), cl, r.error)) {
+        r.exit_code = sspc::cli::kExitUsage;
+        return r;
+    }
+    if (!hooks.message) hooks.message = [](const std::string&) {};
+    return sspc::cli::run_sspc(cl, hooks);
 }
 
 int start_sspc(const std::vector<std::string>& args, const std::string& dir) {

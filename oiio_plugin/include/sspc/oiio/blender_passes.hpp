@@ -6,9 +6,12 @@
 
 #include <OpenImageIO/imagebuf.h>
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "sspc/oiio/image_size_limit.hpp"
 
 namespace sspc::oiio {
 
@@ -72,11 +75,15 @@ bool resolve_passes(const OIIO::ImageSpec& spec, std::string_view filename,
 /// Reads pass `full_pass` of subimage 0 of `filename` as a float ImageBuf holding only that
 /// pass's channels (named by their suffixes "R", "G", "B", "A", ordered as pass_channels()),
 /// with the file's data window. Only the pass's channel range is read (OIIO ImageInput).
-/// On error returns a buffer whose has_error() is true, the message naming the file and pass.
-OIIO::ImageBuf load_pass(const std::string& filename, std::string_view full_pass);
+/// A data window of more than `max_pixels` pixels is refused before anything is allocated
+/// (image_size_limit.hpp). On error returns a buffer whose has_error() is true, the message
+/// naming the file and pass.
+OIIO::ImageBuf load_pass(const std::string& filename, std::string_view full_pass,
+                         std::int64_t max_pixels = kDefaultMaxPixels);
 
-/// Reads subimage 0 of `filename` (any format OIIO reads) with all channels as float.
+/// Reads subimage 0 of `filename` (any format OIIO reads) with all channels as float; a data
+/// window of more than `max_pixels` pixels is refused before anything is allocated.
 /// On error returns a buffer whose has_error() is true, the message naming the file.
-OIIO::ImageBuf load_image(const std::string& filename);
+OIIO::ImageBuf load_image(const std::string& filename, std::int64_t max_pixels = kDefaultMaxPixels);
 
 }  // namespace sspc::oiio
