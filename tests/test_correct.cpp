@@ -247,7 +247,7 @@ TEST(CorrectInputs, StridedPlanarViewsGiveTheSameResultAsInterleaved) {
 }
 
 TEST(Presets, AreListedAndPaperIsTheOfficialDefault) {
-    EXPECT_EQ(preset_names(), (std::vector<std::string>{"fast", "balanced", "paper"}));
+    EXPECT_EQ(preset_names(), (std::vector<std::string>{"fast", "balanced", "paper", "auto"}));
     const Options paper = *preset("paper");
     EXPECT_EQ(paper.setting, Setting::D);
     EXPECT_EQ(paper.window, 19);

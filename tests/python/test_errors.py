@@ -62,7 +62,7 @@ def test_bad_option_values_are_value_errors_with_the_core_message(frame):
            patch_size=4)
     expect(ValueError, "bad option: threads must be >= 0", frame, threads=-1)
     expect(ValueError, r"setting must be A, B, C or D \(got 'E'\)", frame, setting="E")
-    expect(ValueError, r"unknown preset 'slow' \(have: fast, balanced, paper\)", frame,
+    expect(ValueError, r"unknown preset 'slow' \(have: fast, balanced, paper, auto\)", frame,
            preset="slow")
     expect(ValueError, "seed must be in", frame, seed=-1)
 

@@ -16,7 +16,7 @@ def test_version_is_the_library_version():
 
 def test_presets_are_listed_fastest_first_with_descriptions():
     presets = sspc.presets()
-    assert list(presets) == ["fast", "balanced", "paper"]
+    assert list(presets) == ["fast", "balanced", "paper", "auto"]
     assert all(isinstance(d, str) and d for d in presets.values())
     assert "20 epochs" in presets["paper"]
 

@@ -45,6 +45,26 @@ class Options:
     """Worker threads (0: all cores)."""
     deterministic: bool
     """Output independent of the thread count (costs some speed)."""
+    use_albedo: bool
+    """Use the albedo buffers when given (False: leave them out of the model)."""
+    use_normal: bool
+    """Use the normal buffers when given."""
+    use_visibility: bool
+    """Use the visibility buffers when given."""
+    use_depth: bool
+    """Use the depth buffers when given."""
+    held_out: bool
+    """Two networks on a checkerboard of tiles, each correcting the tiles it never saw."""
+    early_stopping_patience: int
+    """With held_out: epochs without a lower held-out estimate before stopping (0: never)."""
+    safety_net: bool
+    """Blend tiles back towards the denoised image where that lowers the estimated error."""
+    safety_tile: int
+    """Tile side of the safety net."""
+    auto_select: bool
+    """Choose window, network size and features by the held-out estimate (preset 'auto')."""
+    time_budget: float
+    """Seconds auto_select may spend (0: no limit)."""
     @property
     def preset(self) -> str:
         """The preset these options started from."""
@@ -65,6 +85,16 @@ class Options:
         seed: int = ...,
         threads: int = ...,
         deterministic: bool = ...,
+        use_albedo: bool = ...,
+        use_normal: bool = ...,
+        use_visibility: bool = ...,
+        use_depth: bool = ...,
+        held_out: bool = ...,
+        early_stopping_patience: int = ...,
+        safety_net: bool = ...,
+        safety_tile: int = ...,
+        auto_select: bool = ...,
+        time_budget: float = ...,
     ) -> None:
         """Options of `preset` with overrides (TypeError: bad name or type; ValueError: bad value)."""
     def validate(self) -> None:
@@ -112,8 +142,20 @@ def correct(
     seed: int = ...,
     threads: int = ...,
     deterministic: bool = ...,
-) -> tuple[npt.NDArray[np.float32], dict[str, Any]]:
-    """Post-corrects one frame from its two halves; returns (H x W x 3 float32, report).
+    use_albedo: bool = ...,
+    use_normal: bool = ...,
+    use_visibility: bool = ...,
+    use_depth: bool = ...,
+    held_out: bool = ...,
+    early_stopping_patience: int = ...,
+    safety_net: bool = ...,
+    safety_tile: int = ...,
+    auto_select: bool = ...,
+    time_budget: float = ...,
+    halves: bool = False,
+) -> Any:
+    """Post-corrects one frame from its two halves; returns (H x W x 3 float32, report), and
+    with halves=True also the corrected halves (g_A, g_B).
 
     Colour, albedo and normal arrays are H x W x 3 or 4; visibility and depth H x W or
     H x W x C. float32 is read in place (any strides); float16/float64 are converted. The GIL

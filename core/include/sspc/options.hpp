@@ -60,7 +60,7 @@ struct Options {
     std::string preset = "paper";  ///< the preset these options started from (for reports)
 };
 
-/// Names of the presets, fastest first.
+/// Names of the presets: the fixed ones fastest first, then `auto`.
 std::vector<std::string> preset_names();
 
 /// One line describing what a preset trades, for --help texts and UIs.
