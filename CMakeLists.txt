@@ -13,10 +13,18 @@ option(SSPC_BUILD_PYTHON "Build the sspc Python module" ON)
 option(SSPC_BUILD_TESTS "Build the tests" ON)
 option(SSPC_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(SSPC_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(SSPC_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (clang; scripts/fuzz.sh)" OFF)
 
 if(SSPC_SANITIZE)
-    add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+    # -fno-sanitize-recover: UBSan otherwise prints its finding and carries on, and the test
+    # passes; this way every finding fails the test that triggered it.
+    add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                        -fno-omit-frame-pointer)
     add_link_options(-fsanitize=address,undefined)
+endif()
+if(SSPC_BUILD_FUZZERS AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SSPC_BUILD_FUZZERS needs clang (libFuzzer), e.g. "
+                        "-DCMAKE_CXX_COMPILER=clang++-14; scripts/fuzz.sh configures one")
 endif()
 
 find_package(OpenMP REQUIRED)
@@ -33,6 +41,9 @@ endif()
 if(SSPC_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests)
+endif()
+if(SSPC_BUILD_FUZZERS)
+    add_subdirectory(tests/fuzz)
 endif()
 if(SSPC_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/CMakeLists.txt)
     add_subdirectory(benchmarks)

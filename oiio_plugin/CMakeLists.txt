@@ -36,6 +36,7 @@ endforeach()
 add_library(sspc_oiio
     src/blender_passes.cpp
     src/channel_selection.cpp
+    src/exr_header_check.cpp
     src/float_planes.cpp
     src/image_size_limit.cpp
     src/post_correct.cpp

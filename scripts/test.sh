@@ -1,8 +1,17 @@
 #!/usr/bin/env bash
-# Installs the dependencies, builds, and runs every test (ctest). Exits non-zero on any failure.
+# Installs the dependencies, builds, and runs every test (ctest) in build/; then builds the
+# sanitizer build build-asan/ (AddressSanitizer + UBSan, -DSSPC_SANITIZE=ON, no Python module,
+# no benchmarks) and runs the tests labelled "fast" there. Exits non-zero on any failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install_deps.sh
 scripts/build.sh
-cd build
-ctest --output-on-failure --parallel 2 --no-tests=error
+(cd build && ctest --output-on-failure --parallel 2 --no-tests=error)
+
+generator=()
+command -v ninja >/dev/null && generator=(-G Ninja)
+cmake -S . -B build-asan "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DSSPC_SANITIZE=ON -DSSPC_BUILD_PYTHON=OFF -DSSPC_BUILD_BENCHMARKS=OFF
+cmake --build build-asan --parallel "$(nproc)"
+cd build-asan
+ctest -L fast --output-on-failure --parallel 2 --no-tests=error

@@ -1,6 +1,19 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Adds the label "fast" to the tests gtest_discover_tests(... TEST_LIST list_var) found, beside
+# their `label`: "fast" marks the subset scripts/test.sh also runs in the sanitizer build
+# (build-asan). gtest_discover_tests' PROPERTIES cannot carry a list of labels (CMake 3.25
+# splits it), so this sets them in a script ctest reads after the discovered tests.
+function(sspc_label_fast list_var label)
+    set(script "${CMAKE_CURRENT_BINARY_DIR}/${list_var}_labels.cmake")
+    file(WRITE "${script}"
+         "if(${list_var})\n"
+         "    set_tests_properties(\${${list_var}} PROPERTIES LABELS \"${label};fast\")\n"
+         "endif()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${script}")
+endfunction()
+
 # The engine's unit tests (no file I/O).
 add_executable(sspc_core_tests
     test_combination.cpp
@@ -10,7 +23,13 @@ add_executable(sspc_core_tests
     test_patch_grid.cpp
 )
 target_link_libraries(sspc_core_tests PRIVATE sspc::core hwy::hwy GTest::gtest_main)
-gtest_discover_tests(sspc_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core TIMEOUT 300)
+# Fast: all but the repeated full corrections of CorrectDeterminism (minutes under ASan).
+set(slow_core_tests "CorrectDeterminism.*")
+gtest_discover_tests(sspc_core_tests TEST_FILTER "-${slow_core_tests}" DISCOVERY_TIMEOUT 60
+    TEST_LIST sspc_fast_core_tests PROPERTIES LABELS core TIMEOUT 300)
+sspc_label_fast(sspc_fast_core_tests core)
+gtest_discover_tests(sspc_core_tests TEST_FILTER "${slow_core_tests}" DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS core TIMEOUT 300)
 
 # The OpenImageIO operator and the sspc command, and the end-to-end tests that read real
 # renders through it (only when oiio_plugin was built).

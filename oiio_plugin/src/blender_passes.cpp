@@ -8,6 +8,8 @@
 #include <memory>
 #include <new>
 
+#include "sspc/oiio/exr_header_check.hpp"
+
 namespace sspc::oiio {
 
 namespace {
@@ -197,6 +199,10 @@ OIIO::ImageBuf load_pass(const std::string& filename, std::string_view full_pass
         result.errorfmt("{}: cannot read pass '{}': {}", filename, full_pass, why);
         return std::move(result);
     };
+    if (std::string m = exr_header_problem(filename, max_pixels); !m.empty()) {
+        result.errorfmt("{} (pass '{}')", m, full_pass);
+        return result;
+    }
     std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(filename);
     if (!in) return fail(OIIO::geterror());
     const OIIO::ImageSpec spec = in->spec();
@@ -263,6 +269,7 @@ OIIO::ImageBuf load_image(const std::string& filename, std::int64_t max_pixels) 
         buf.errorfmt("{}", why);
         return buf;
     };
+    if (std::string m = exr_header_problem(filename, max_pixels); !m.empty()) return failed(m);
     OIIO::ImageBuf buf;
     if (!buf.init_spec(filename, 0, 0)) {  // the header only, to check the size first
         const std::string why = buf.geterror();

@@ -5,6 +5,7 @@
 
 #include "sspc/oiio/blender_passes.hpp"
 #include "sspc/oiio/channel_selection.hpp"
+#include "sspc/oiio/exr_header_check.hpp"
 #include "sspc/oiio/image_size_limit.hpp"
 
 namespace sspc::cli {
@@ -103,6 +104,8 @@ bool read_exr_header(const std::string& filename, std::int64_t max_pixels, OIIO:
         error = filename + ": the file is empty (0 bytes)";
         return false;
     }
+    error = oiio::exr_header_problem(filename, max_pixels);
+    if (!error.empty()) return false;
     std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(filename);
     if (!in) {
         std::string why = OIIO::geterror();

@@ -5,6 +5,7 @@
 #include <memory>
 #include <new>
 
+#include "sspc/oiio/exr_header_check.hpp"
 #include "sspc/oiio/image_size_limit.hpp"
 
 namespace sspc::cli {
@@ -55,6 +56,8 @@ int NativeImage::copy_channel(int from, const std::string& name) {
 
 bool read_native_image(const std::string& filename, std::int64_t max_pixels, NativeImage& out,
                        std::string& error) {
+    error = oiio::exr_header_problem(filename, max_pixels);
+    if (!error.empty()) return false;
     std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(filename);
     if (!in) {
         error = filename + ": cannot read: " + OIIO::geterror();

@@ -95,15 +95,26 @@ TEST(MalformedFiles, TruncatedSeedIsAnErrorNamingTheFileAtEveryCutPoint) {
     const std::string bytes = read_bytes(kSeedA);
     const size_t header = exr_header_end(bytes);
     ASSERT_GT(header, 8u);
-    // Inside the magic number, after magic and version, inside the header, at its end, inside
-    // the chunk offset table, inside the pixel data, one byte short.
-    for (size_t cut : {size_t(3), size_t(8), size_t(200), header - 1, header, header + 20,
-                       bytes.size() / 2, bytes.size() - 1}) {
-        SCOPED_TRACE("cut at byte " + std::to_string(cut) + " of " + std::to_string(bytes.size()));
+    // The 128 scanlines in ZIP blocks of 16: 8 chunks, whose 8-byte offsets follow the header.
+    const std::string short_table = ": its data window needs at least 8 chunks but the file has ";
+    struct Cut {
+        size_t at;
+        std::string expected;
+    };
+    // Inside the magic number, after magic and version, inside the header, one byte before its
+    // end, at its end, inside the chunk offset table, inside the pixel data, one byte short.
+    for (const Cut& cut :
+         {Cut{3, ": cannot read"}, Cut{8, ": cannot read"}, Cut{200, ": cannot read"},
+          Cut{header - 1, ": cannot read"}, Cut{header, short_table + "0 bytes left"},
+          Cut{header + 20, short_table + "20 bytes left"},
+          Cut{bytes.size() / 2, ": cannot read pixels"},
+          Cut{bytes.size() - 1, ": cannot read pixels"}}) {
+        SCOPED_TRACE("cut at byte " + std::to_string(cut.at) + " of " +
+                     std::to_string(bytes.size()));
         ScratchDir dir;
         const std::string seed = dir.file("truncated_a.exr");
-        write_bytes(seed, bytes.substr(0, cut));
-        expect_refused({seed, kSeedB}, dir, {seed + ": cannot read"});
+        write_bytes(seed, bytes.substr(0, cut.at));
+        expect_refused({seed, kSeedB}, dir, {seed + cut.expected});
     }
 }
 
@@ -132,13 +143,25 @@ TEST(MalformedFiles, WrongMagicNumberIsAnErrorNamingTheFile) {
     expect_refused({seed, kSeedB}, dir, {seed + ": cannot read", "not an OpenEXR file"});
 }
 
-TEST(MalformedFiles, DataWindowOfTwoToTheThirtyIsRefusedByTheHeaderCheck) {
+TEST(MalformedFiles, DataWindowOfTwoToTheThirtyIsRefusedBeforeOpenExrReadsTheFile) {
     ScratchDir dir;
     const std::string seed = dir.file("huge_a.exr");
     write_bytes(seed,
                 with_window(read_bytes(kSeedA), "dataWindow", 0, 0, (1 << 30) - 1, (1 << 30) - 1));
-    // OpenEXR's own header check rejects this one before sspc sees the header.
-    expect_refused({seed, kSeedB}, dir, {seed + ": cannot read", "data window"});
+    expect_refused({seed, kSeedB}, dir,
+                   {seed + ": the data window 1073741824x1073741824+0+0 holds "
+                           "1152921504606846976 pixels, more than the limit of 268435456"});
+}
+
+TEST(MalformedFiles, ChunkTableLongerThanTheFileIsRefusedBeforeOpenExrAllocatesIt) {
+    // 2^24 scanlines need 2^20 ZIP blocks, 8 MB of offsets, in a 600 KB file; OpenEXR would
+    // allocate the table before finding the file short. Under a raised pixel limit, so that
+    // the table is what is checked.
+    ScratchDir dir;
+    const std::string seed = dir.file("tall_a.exr");
+    write_bytes(seed, with_window(read_bytes(kSeedA), "dataWindow", 0, 0, 127, (1 << 24) - 1));
+    expect_refused({seed, kSeedB, "--max-pixels", "1000000000000"}, dir,
+                   {seed + ": its data window needs at least 1048576 chunks but the file has "});
 }
 
 TEST(MalformedFiles, DataWindowOverThePixelLimitIsRefusedBeforeAnythingIsAllocated) {

@@ -1,0 +1,97 @@
+// libFuzzer target over the way the sspc command reads a frame: the input bytes are a seed EXR,
+// taken through the same calls in the same order as run_sspc() (sspc_command.cpp) up to the
+// correction: header checks, the bit-exact base image, view layers and Blender pass
+// resolution, every pass loaded and checked, then post_correct()'s conversion and validation,
+// cancelled at its first progress report so that no training runs. Any crash, sanitizer report
+// or uncaught exception is a bug; an error message is the expected outcome for bad bytes.
+//
+// Built by scripts/fuzz.sh (clang, -DSSPC_BUILD_FUZZERS=ON); not part of CI.
+#include <OpenImageIO/imageio.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "command_line.hpp"
+#include "frame_inputs.hpp"
+#include "native_image.hpp"
+#include "sspc/oiio/blender_passes.hpp"
+#include "sspc/oiio/post_correct.hpp"
+#include "sspc/sspc.hpp"
+
+namespace {
+
+// Far below the command's default: a mutated header may declare any size, and the point is
+// the parsing, not allocating gigabytes (which libFuzzer would report as out-of-memory).
+constexpr std::int64_t kMaxPixels = std::int64_t(1) << 16;
+
+std::string g_seed_path;
+
+bool write_file(const std::string& path, const std::uint8_t* data, size_t size) {
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    if (!f) return false;
+    const bool ok = std::fwrite(data, 1, size, f) == size;
+    return std::fclose(f) == 0 && ok;
+}
+
+// The command line of one reading: both seeds are the fuzzed file.
+sspc::cli::CommandLine command_line(bool with_visibility_and_depth) {
+    sspc::cli::CommandLine cl;
+    cl.seeds = {g_seed_path, g_seed_path};
+    cl.max_pixels = kMaxPixels;
+    cl.options = *sspc::preset("fast");
+    cl.options.threads = 1;
+    if (with_visibility_and_depth) {
+        cl.visibility_pass = "AO";
+        cl.use_depth = true;
+    }
+    return cl;
+}
+
+// run_sspc()'s reading of the seeds, as far as the first progress report of the correction.
+void read_frame(const sspc::cli::CommandLine& cl) {
+    std::string error;
+    std::array<OIIO::ImageSpec, 2> specs;
+    for (size_t h = 0; h < 2; ++h)
+        if (!sspc::cli::read_exr_header(cl.seeds[h], cl.max_pixels, specs[h], error)) return;
+    sspc::cli::NativeImage base;
+    if (!sspc::cli::read_native_image(cl.seeds[0], cl.max_pixels, base, error)) return;
+    if (!sspc::cli::window_mismatch(specs[1], cl.seeds[1], base.spec, cl.seeds[0]).empty()) return;
+    std::vector<std::string> layers = sspc::oiio::view_layers(specs[0]);
+    if (layers.size() > 4) layers.resize(4);  // a header can name thousands
+    for (const std::string& layer : layers) {
+        sspc::cli::LayerInputs inputs;
+        if (!sspc::cli::load_layer_inputs(cl, specs, layer, base.spec, cl.seeds[0], inputs, error))
+            continue;
+        OIIO::ImageBuf corrected;
+        sspc::oiio::post_correct(corrected, inputs.half(0), inputs.half(1), cl.options, nullptr,
+                                 [](float, std::string_view) { return false; });
+    }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+    // One file per fuzzing process (-jobs/-workers run several), in memory where possible.
+    const std::filesystem::path dir = std::filesystem::is_directory("/dev/shm")
+                                          ? "/dev/shm"
+                                          : std::filesystem::temp_directory_path();
+    g_seed_path = (dir / ("sspc_fuzz_" + std::to_string(getpid()) + ".exr")).string();
+    OIIO::attribute("threads", 1);
+    std::atexit([] { std::remove(g_seed_path.c_str()); });
+    return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
+    if (!write_file(g_seed_path, data, size)) return 0;
+    read_frame(command_line(false));
+    read_frame(command_line(true));
+    OIIO::geterror();  // drop OIIO's pending global error, which would otherwise pile up
+    return 0;
+}

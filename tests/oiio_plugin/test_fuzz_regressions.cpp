@@ -1,0 +1,49 @@
+// Inputs found by fuzzing (scripts/fuzz.sh, tests/fuzz/), kept as files in
+// tests/oiio_plugin/data/: each once crashed, hung or exhausted memory in the reading path.
+// Each must now be refused with an error naming the file, quickly and without allocating by
+// what the damaged header declares.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "sspc/oiio/blender_passes.hpp"
+#include "sspc/oiio/exr_header_check.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using sspc::test::fast_options;
+using sspc::test::ScratchDir;
+using sspc::test::operator+;
+
+std::string fuzz_input(const std::string& name) { return std::string(SSPC_TEST_DATA) + "/" + name; }
+
+// A mutated seed-corpus file (the 8x8 crop of the example frame) whose "Scene" string attribute
+// declares 1392508933 bytes in a 3089-byte file. OpenEXR 3.1 allocated and zeroed the whole
+// string before finding the file too short: 1.7 GB and 40 s per read under ASan.
+TEST(FuzzRegressions, StringAttributeLargerThanTheFileIsRefusedBeforeOpenExrReadsIt) {
+    const std::string file = fuzz_input("fuzz_string_attribute_of_1_3_gb.exr");
+    const std::string expected = file +
+                                 ": header attribute 'Scene' (string) declares 1392508933 bytes "
+                                 "but the file has ";
+    const std::string problem = sspc::oiio::exr_header_problem(file, sspc::oiio::kDefaultMaxPixels);
+    EXPECT_EQ(problem.rfind(expected, 0), 0u) << problem;
+    EXPECT_NE(problem.find("; the file is damaged or truncated"), std::string::npos) << problem;
+
+    ScratchDir dir;
+    const sspc::cli::RunResult r = sspc::test::run_sspc_in_process(
+        std::vector<std::string>{file, file, "-o", dir.file("out.exr")} + fast_options());
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_EQ(r.error.rfind(expected, 0), 0u) << r.error;
+    EXPECT_TRUE(dir.entries().empty());
+
+    const OIIO::ImageBuf pass = sspc::oiio::load_pass(file, "ViewLayer.Combined");
+    ASSERT_TRUE(pass.has_error());
+    EXPECT_EQ(pass.geterror().rfind(expected, 0), 0u);
+    const OIIO::ImageBuf image = sspc::oiio::load_image(file);
+    ASSERT_TRUE(image.has_error());
+    EXPECT_EQ(image.geterror().rfind(expected, 0), 0u);
+}
+
+}  // namespace
