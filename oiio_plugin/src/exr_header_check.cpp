@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <utility>
 
 #include "sspc/oiio/image_size_limit.hpp"
 
@@ -40,6 +41,31 @@ bool read_name(std::ifstream& in, std::string& name) {
 int lines_per_chunk(int compression) {
     static const std::array<int, 10> kLines = {1, 1, 1, 16, 32, 16, 32, 32, 32, 256};
     return compression >= 0 && compression < int(kLines.size()) ? kLines[size_t(compression)] : 0;
+}
+
+// The bytes OpenEXR reads for a value of a fixed-size attribute type, whatever size the header
+// declares; 0 for the types it reads by the declared size (string, stringvector, floatvector,
+// preview, idmanifest, unknown types) and for chlist, which it reads up to its end marker.
+int fixed_value_size(const std::string& type) {
+    static const std::pair<const char*, int> kSizes[] = {
+        {"box2i", 16},      {"box2f", 16},   {"chromaticities", 32},
+        {"compression", 1}, {"double", 8},   {"envmap", 1},
+        {"float", 4},       {"int", 4},      {"keycode", 28},
+        {"lineOrder", 1},   {"m33f", 36},    {"m33d", 72},
+        {"m44f", 64},       {"m44d", 128},   {"rational", 8},
+        {"tiledesc", 9},    {"timecode", 8}, {"v2i", 8},
+        {"v2f", 8},         {"v2d", 16},     {"v3i", 12},
+        {"v3f", 12},        {"v3d", 24},     {"deepImageState", 1}};
+    for (const auto& [name, size] : kSizes)
+        if (type == name) return size;
+    return 0;
+}
+
+// Skips a channel list as OpenEXR reads it: entries of a name and 16 bytes up to an empty name.
+bool skip_channel_list(std::ifstream& in) {
+    for (std::string name; read_name(in, name) && !name.empty();)
+        if (!in.seekg(16, std::ios::cur)) return false;
+    return bool(in);
 }
 
 struct PartHeader {
@@ -85,22 +111,27 @@ std::string exr_header_problem(const std::string& filename, std::int64_t max_pix
             if (name.empty()) break;              // the end of this header
             std::int32_t size = 0;
             if (!read_name(in, type) || !read_value(in, size)) return {};
+            // Followed as OpenEXR reads it, which for most types is not by `size`: the next
+            // attribute is where OpenEXR will look for it.
+            const int fixed = fixed_value_size(type);
             const std::int64_t left = file_size - std::int64_t(in.tellg());
-            if (size < 0 || size > left)
+            if (type == "chlist") {
+                if (!skip_channel_list(in)) return {};
+            } else if (fixed == 0 && (size < 0 || size > left)) {  // read (allocated) by `size`
                 return filename + ": header attribute '" + name + "' (" + type + ") declares " +
                        std::to_string(size) + " bytes but the file has " + std::to_string(left) +
                        " bytes left" + damaged;
-            if (name == "dataWindow" && type == "box2i" && size == 16) {
+            } else if (name == "dataWindow" && type == "box2i") {
                 part.has_window = read_value(in, part.window);
-            } else if (name == "compression" && type == "compression" && size == 1) {
+            } else if (name == "compression" && type == "compression") {
                 std::uint8_t c = 0;
                 if (read_value(in, c)) part.compression = c;
-            } else if (name == "tiles" && type == "tiledesc" && size == 9) {
+            } else if (name == "tiles" && type == "tiledesc") {
                 read_value(in, part.tile_width);
                 read_value(in, part.tile_height);
                 in.seekg(1, std::ios::cur);  // the level and rounding modes
             } else {
-                in.seekg(size, std::ios::cur);
+                in.seekg(fixed > 0 ? fixed : size, std::ios::cur);
             }
             if (!in) return {};
         }

@@ -46,4 +46,25 @@ TEST(FuzzRegressions, StringAttributeLargerThanTheFileIsRefusedBeforeOpenExrRead
     EXPECT_EQ(image.geterror().rfind(expected, 0), 0u);
 }
 
+// A mutated corpus file whose channel list runs 590 bytes past its declared 843 (a copied part
+// repeats channel entries). OpenEXR reads a channel list up to its end marker, not by its
+// size, so it took bytes inside a string attribute for the next attribute's header and then
+// allocated the 805306376 bytes that header declared. The check follows the list as OpenEXR
+// reads it and finds the same declaration.
+TEST(FuzzRegressions, ChannelListLongerThanDeclaredIsFollowedAsOpenExrReadsIt) {
+    const std::string file = fuzz_input("fuzz_channel_list_longer_than_declared.exr");
+    const std::string problem = sspc::oiio::exr_header_problem(file, sspc::oiio::kDefaultMaxPixels);
+    EXPECT_EQ(problem.rfind(file + ": header attribute 'cycles.ViewLayer.synchronization_time' "
+                                   "(string) declares 805306376 bytes but the file has ",
+                            0),
+              0u)
+        << problem;
+    ScratchDir dir;
+    const sspc::cli::RunResult r = sspc::test::run_sspc_in_process(
+        std::vector<std::string>{file, file, "-o", dir.file("out.exr")} + fast_options());
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_EQ(r.error, problem);
+    EXPECT_TRUE(dir.entries().empty());
+}
+
 }  // namespace
