@@ -1,4 +1,4 @@
-// correct() on frames full of the extremes renders have: black and constant frames,
+// correct() on frames full of the extremes renders have: black, constant and partly black frames,
 // fireflies, huge feature values, denormals, negative colours, NaN and ±Inf in every buffer
 // alone and together, degenerate normals and albedo, identical halves (learning rate 0) and
 // denoisers that did nothing or destroyed everything. Every case runs on every combination
@@ -77,6 +77,21 @@ std::vector<Extreme> make_extremes() {
                         const float colour[3] = {0.25f, 0.5f, 1.0f};
                         expect_output_is(r, colour, 1e-5f);
                     }});
+
+    // A black background without geometry beside the content: colours, albedo, normals,
+    // visibility and depth all exactly 0 on the left half.
+    list.push_back({"BlackBackground",
+                    [](ExtremeFrame& f) {
+                        for (int i = 0; i < int(Buffer::Count); ++i) {
+                            const Buffer b = Buffer(i);
+                            for (int y = 0; y < kHeight; ++y)
+                                for (int x = 0; x < kWidth / 2; ++x)
+                                    for (int c = 0; c < buffer_channels(b); ++c)
+                                        f.at(b, x, y, c) = 0.0f;
+                        }
+                    },
+                    {},
+                    {}});
 
     // A pure emitter: a bright region (1e4, noise-free as emitters are, denoised alike) beside
     // the noisy content: colour distances of ~1e8 in every window that crosses its edge.
