@@ -128,22 +128,26 @@ float learning_rate(const Frame& f, float scale) {
     return float(scale * std::sqrt(diff / (3.0 * f.width * f.height)));
 }
 
-// Estimated relMSE of one kind of half image (error_estimate.hpp), mean of A and B.
-double estimate_halves(const Frame& f, HalfImage image) {
+// Estimated relMSE (error_estimate.hpp), mean of A and B, of the half images that
+// `estimate(dst, self, other)` scores.
+template <class Estimate>
+double estimate_halves(const Frame& f, const Estimate& estimate) {
     std::vector<float> ea(size_t(f.width) * f.height), eb(ea.size());
-    estimate_error(ea.data(), image, f.a, f.b);
-    estimate_error(eb.data(), image, f.b, f.a);
+    estimate(ea.data(), f.a, f.b, 0);
+    estimate(eb.data(), f.b, f.a, 1);
     return 0.5 * (masked_mean(ea, nullptr) + masked_mean(eb, nullptr));
+}
+double estimate_halves(const Frame& f, HalfImage image) {
+    return estimate_halves(f, [&](float* dst, const HalfFrame& self, const HalfFrame& other, int) {
+        estimate_error(dst, image, self, other);
+    });
 }
 double estimate_halves(const Frame& f, const std::vector<float>& ga, const std::vector<float>& gb) {
-    std::vector<float> ea(size_t(f.width) * f.height), eb(ea.size());
-    estimate_error(ea.data(), ga.data(), f.a, f.b);
-    estimate_error(eb.data(), gb.data(), f.b, f.a);
-    return 0.5 * (masked_mean(ea, nullptr) + masked_mean(eb, nullptr));
+    return estimate_halves(f,
+                           [&](float* dst, const HalfFrame& self, const HalfFrame& other, int h) {
+                               estimate_error(dst, (h ? gb : ga).data(), self, other);
+                           });
 }
-
-// The largest window any model of this run uses (auto tries smaller ones only).
-int largest_window(const Options& o) { return o.window; }
 
 Status run(const MutableImageView& dst, const Inputs& in, const Options& options, Report& report,
            const ProgressFn& progress, const ExtraOutputs& extra) {
@@ -151,8 +155,9 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
     StageTimer timer(report.timings);
     const int width = in.noisy_a.width, height = in.noisy_a.height;
     const int stride = options.held_out ? options.patch_size : options.patch_stride;
+    // options.window is the largest window of the run (auto only tries smaller ones).
     const Region domain =
-        patch_domain(width, height, options.patch_size, stride, largest_window(options) / 2);
+        patch_domain(width, height, options.patch_size, stride, options.window / 2);
     // Features the options leave out are not even copied.
     auto use = [](const ImageView& v, bool wanted) { return wanted ? v : ImageView{}; };
     Frame frame{HalfFrame(in.noisy_a, in.denoised_a, use(in.albedo_a, options.use_albedo),
