@@ -18,5 +18,11 @@ target_compile_definitions(sspc_core
     # SSSE3 adds compile time and nothing over SSE4 on any CPU that runs Cycles. Public, so
     # that code testing every target sees the same target list as the engine.
     PUBLIC HWY_DISABLED_TARGETS=HWY_SSSE3)
+if(SSPC_SANITIZE)
+    # Only Highway's baseline target under the sanitizers: with ASan + UBSan, GCC spends over
+    # ten CPU minutes per target on combination.cpp's kernel instantiations, and the kernel's
+    # indexing, which the sanitizers check, is the same code for every target. Public, as above.
+    target_compile_definitions(sspc_core PUBLIC HWY_COMPILE_ONLY_STATIC=1)
+endif()
 target_link_libraries(sspc_core PUBLIC OpenMP::OpenMP_CXX PRIVATE hwy::hwy hwy::hwy_contrib DNNL::dnnl)
 target_compile_options(sspc_core PRIVATE -Wall -Wextra)

@@ -10,8 +10,11 @@ scripts/build.sh
 
 generator=()
 command -v ninja >/dev/null && generator=(-G Ninja)
+# -O1 -g1 (line tables for the reports): GCC's sanitizer builds take several times longer at -O2
+# with full debug information.
 cmake -S . -B build-asan "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
     -DSSPC_SANITIZE=ON -DSSPC_BUILD_PYTHON=OFF -DSSPC_BUILD_BENCHMARKS=OFF
 cmake --build build-asan --parallel "$(nproc)"
 cd build-asan
-ctest -L fast --output-on-failure --parallel 2 --no-tests=error
+UBSAN_OPTIONS=print_stacktrace=1 ctest -L fast --output-on-failure --parallel 2 --no-tests=error
