@@ -20,6 +20,9 @@
 #include <thread>
 #include <vector>
 
+#include "checked_output_proxy.hpp"
+#include "native_image.hpp"
+#include "run_report.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -124,6 +127,27 @@ TEST(OutputFaults, OutputDirectoryReplacedDuringTheRunGetsNoFile) {
         << r.error;
     EXPECT_TRUE(fs::is_empty(out_dir)) << "a file appeared in the new directory";
     in.expect_untouched();
+}
+
+// /dev/full fails every write with ENOSPC, as a full disk does: the writers must say so.
+TEST(OutputFaults, WritersThroughTheCheckedProxyReportAFullDevice) {
+    const int fd = open("/dev/full", O_WRONLY | O_CLOEXEC);
+    if (fd < 0) GTEST_SKIP() << "no /dev/full";
+    sspc::cli::NativeImage image;
+    std::string error;
+    ASSERT_TRUE(sspc::cli::read_native_image(sspc::test::example_file("example_A.exr"),
+                                             sspc::oiio::kDefaultMaxPixels, image, error))
+        << error;
+    sspc::cli::CheckedOutputProxy exr(fd, "full.exr");
+    EXPECT_FALSE(sspc::cli::write_native_image(exr, "full.exr", "openexr", image, error));
+    EXPECT_EQ(error.rfind("full.exr: ", 0), 0u) << error;
+    EXPECT_NE(error.find("No space left on device"), std::string::npos) << error;
+    EXPECT_EQ(exr.error(), "No space left on device");
+
+    sspc::cli::CheckedOutputProxy report(fd, "report.json");
+    EXPECT_FALSE(sspc::cli::write_text_file(report, "report.json", "{}\n", error));
+    EXPECT_EQ(error, "report.json: cannot write: No space left on device");
+    close(fd);
 }
 
 // Runs the sspc binary with `args`, its files limited to `max_file_bytes` (RLIMIT_FSIZE) and
