@@ -89,6 +89,8 @@ def parse_args(argv):
     g.add_argument("--epochs", type=int)
     g.add_argument("--window", type=int)
     g.add_argument("--setting", choices=("A", "B", "C", "D"))
+    g.add_argument("--time-budget", type=float, metavar="SECONDS",
+                   help="auto preset: seconds per frame for its search (0: no limit)")
     g.add_argument("--visibility-pass", choices=("none", "AO"))
     g.add_argument("--use-depth", action="store_true")
     g.add_argument("--replace-combined", action="store_true",
@@ -106,6 +108,8 @@ def parse_args(argv):
     files = (args.seed_a, args.seed_b, args.corrected)
     if any(files) and not all(files):
         p.error("--seed-a, --seed-b and -o go together")
+    if args.time_budget is not None and not args.time_budget >= 0:
+        p.error("--time-budget %s: must be 0 or more seconds" % args.time_budget)
     if all(files) and args.frames:
         p.error("--frames renders; it does not go with --seed-a/--seed-b")
     if args.frames:
@@ -127,6 +131,8 @@ def apply_settings(settings, args):
         settings.epochs = eff["epochs"] if args.epochs is None else args.epochs
         settings.window = eff["window"] if args.window is None else args.window
         settings.setting = args.setting or eff["setting"]
+    if args.time_budget is not None:
+        settings.time_budget = args.time_budget
     if args.visibility_pass:
         settings.visibility_pass = "AO" if args.visibility_pass == "AO" else "NONE"
     if args.use_depth:

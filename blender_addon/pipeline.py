@@ -338,6 +338,8 @@ def correction_options(settings, view_layer_name=None):
     if settings.use_custom:
         kw.update(epochs=int(settings.epochs), window=int(settings.window),
                   setting=settings.setting)
+    if settings.preset == "AUTO" and settings.time_budget > 0:
+        kw["time_budget"] = float(settings.time_budget)
     if settings.training_seed:
         kw["seed"] = int(settings.training_seed)
     if view_layer_name:

@@ -1,8 +1,8 @@
 """Per-scene settings (scene.sspc) and the add-on preferences."""
 
 import bpy
-from bpy.props import (BoolProperty, EnumProperty, IntProperty, PointerProperty,
-                       StringProperty)
+from bpy.props import (BoolProperty, EnumProperty, FloatProperty, IntProperty,
+                       PointerProperty, StringProperty)
 
 from . import backend
 
@@ -74,6 +74,10 @@ class SSPC_PG_settings(bpy.types.PropertyGroup):
     setting: EnumProperty(
         name="Combination", items=SETTING_ITEMS, default="D",
         description="Which combination function the network drives")
+    time_budget: FloatProperty(
+        name="Time Budget", default=0.0, min=0.0, soft_max=600.0, unit="TIME_ABSOLUTE",
+        description="Auto preset only: seconds per frame the search over models may take; "
+                    "candidates that would not fit are skipped (0: no limit)")
     visibility_pass: EnumProperty(
         name="Visibility",
         items=(("NONE", "None", "No visibility feature (fastest)"),

@@ -110,6 +110,8 @@ class SSPC_PT_post_correction(bpy.types.Panel):
             row.label(text="Preset Values")
             split.label(text="%d epochs, %dx%d window, combination %s"
                         % (eff["epochs"], eff["window"], eff["window"], eff["setting"]))
+        if s.preset == "AUTO":
+            col.prop(s, "time_budget")
         col.prop(s, "visibility_pass")
         col.prop(s, "use_depth")
 

@@ -15,6 +15,7 @@ command -v ninja >/dev/null && generator=(-G Ninja)
 cmake -S . -B build-asan "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
     -DSSPC_SANITIZE=ON -DSSPC_BUILD_PYTHON=OFF -DSSPC_BUILD_BENCHMARKS=OFF
-cmake --build build-asan --parallel "$(nproc)"
+# Only what the "fast" tests run: the engine's and the command's test programs (and the command).
+cmake --build build-asan --parallel "$(nproc)" --target sspc_core_tests sspc_oiio_tests
 cd build-asan
 UBSAN_OPTIONS=print_stacktrace=1 ctest -L fast --output-on-failure --parallel 2 --no-tests=error

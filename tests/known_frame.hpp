@@ -90,11 +90,13 @@ inline std::vector<float> planar(const std::vector<float>& interleaved) {
 
 struct Halves {
     HalfFrame a, b;
+    std::vector<float> relative;  // relative_weights(a, b)
     explicit Halves(const KnownFrame& f) {
         const Inputs in = f.inputs();
         const Region domain{0, 0, f.width, f.height};
         a = HalfFrame(in.noisy_a, in.denoised_a, {}, {}, {}, {}, domain);
         b = HalfFrame(in.noisy_b, in.denoised_b, {}, {}, {}, {}, domain);
+        relative = relative_weights(a, b);
     }
 };
 
@@ -116,22 +118,33 @@ inline Comparison compare(const std::vector<float>& estimate, const std::vector<
     return {sum_e / n, sum_t / n, std::sqrt(sum_d2 / (n - 1) / n)};
 }
 
-// What the estimate's expectation is: (c - truth)^2 / (mean_rgb(z_bar)^2 + 1e-2), per pixel
-// averaged over RGB, z_bar = (z_A + z_B) / 2.
+// What the estimate's expectation is: (c - truth)^2 / (d^2 + 1e-2), per pixel averaged over
+// RGB, d the 5x5 box mean (edges replicated) of mean_rgb(z_bar), z_bar = (z_A + z_B) / 2.
 inline std::vector<float> expected_error(const std::vector<float>& candidate, const KnownFrame& f) {
-    const size_t n = size_t(f.width) * f.height;
-    std::vector<float> e(n);
+    const int w = f.width, h = f.height;
+    const size_t n = size_t(w) * h;
+    std::vector<float> mean(n), e(n);
     for (size_t i = 0; i < n; ++i) {
         float m = 0.0f;
         for (int c = 0; c < 3; ++c) m += f.denoised[0][3 * i + c] + f.denoised[1][3 * i + c];
-        m /= 6.0f;
-        float sum = 0.0f;
-        for (int c = 0; c < 3; ++c) {
-            const float d = candidate[3 * i + c] - f.truth[3 * i + c];
-            sum += d * d;
-        }
-        e[i] = sum / (3.0f * (m * m + 1e-2f));
+        mean[i] = m / 6.0f;
     }
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            double box = 0.0;
+            for (int dy = -2; dy <= 2; ++dy)
+                for (int dx = -2; dx <= 2; ++dx)
+                    box += mean[size_t(std::clamp(y + dy, 0, h - 1)) * w +
+                                size_t(std::clamp(x + dx, 0, w - 1))];
+            const float m = float(box / 25.0);
+            const size_t i = size_t(y) * w + x;
+            float sum = 0.0f;
+            for (int c = 0; c < 3; ++c) {
+                const float d = candidate[3 * i + c] - f.truth[3 * i + c];
+                sum += d * d;
+            }
+            e[i] = sum / (3.0f * (m * m + 1e-2f));
+        }
     return e;
 }
 

@@ -25,11 +25,11 @@ std::vector<Case> cases_of(const KnownFrame& f) {
     std::vector<Case> cases(3);
     cases[0].name = "noisy half", cases[1].name = "denoised half", cases[2].name = "mixture";
     for (Case& c : cases) c.estimate.resize(n);
-    estimate_error(cases[0].estimate.data(), HalfImage::Noisy, h.a, h.b);
+    estimate_error(cases[0].estimate.data(), HalfImage::Noisy, h.a, h.b, h.relative);
     cases[0].expected = expected_error(f.noisy[0], f);
-    estimate_error(cases[1].estimate.data(), HalfImage::Denoised, h.a, h.b);
+    estimate_error(cases[1].estimate.data(), HalfImage::Denoised, h.a, h.b, h.relative);
     cases[1].expected = expected_error(f.denoised[0], f);
-    estimate_error(cases[2].estimate.data(), planar(mix).data(), h.a, h.b);
+    estimate_error(cases[2].estimate.data(), planar(mix).data(), h.a, h.b, h.relative);
     cases[2].expected = expected_error(mix, f);
     return cases;
 }
@@ -71,10 +71,34 @@ TEST(ErrorEstimate, ScoringAgainstTheSameHalfWouldBeBiased) {
     const KnownFrame f(64, 64, 0.5f, 8);
     const Halves h(f);
     std::vector<float> own(size_t(f.width) * f.height);
-    estimate_error(own.data(), HalfImage::Noisy, h.a, h.a);
+    estimate_error(own.data(), HalfImage::Noisy, h.a, h.a, relative_weights(h.a, h.a));
     EXPECT_EQ(masked_mean(own, nullptr), 0.0);
     const double truth = compare(own, expected_error(f.noisy[0], f)).expected;
     EXPECT_GT(truth, 0.05);
+}
+
+TEST(ErrorEstimate, TheDenominatorIsTheDenoisedImagesBoxMean) {
+    // A strong denoiser turns a firefly into a small bright blob that is in z_A and z_B but
+    // not in the reference. Divided by the blob's own brightness (50^2), its error would all
+    // but vanish; the denominator is the 5x5 box mean of z_bar instead: (50 + 24 * 0.5) / 25.
+    KnownFrame f(8, 8, 0.0f, 9, /*noise_free_denoiser=*/true);
+    const size_t n = size_t(f.width) * f.height, blob = 3 * f.width + 4;
+    for (size_t i = 0; i < 3 * n; ++i) f.truth[i] = 0.5f;
+    for (int h = 0; h < 2; ++h) f.noisy[h] = f.truth, f.denoised[h] = f.truth;
+    for (int h = 0; h < 2; ++h)
+        for (int c = 0; c < 3; ++c) f.denoised[h][3 * blob + c] = 50.0f;
+    const Halves h(f);
+    std::vector<float> e(n);
+    estimate_error(e.data(), HalfImage::Denoised, h.a, h.b, h.relative);
+    const double d = (50.0 + 24 * 0.5) / 25.0;
+    EXPECT_NEAR(e[blob], 49.5 * 49.5 / (d * d + 1e-2), 1e-4 * e[blob]);
+    EXPECT_GT(e[blob], 100.0 * 49.5 * 49.5 / (50.0 * 50.0 + 1e-2));
+    EXPECT_EQ(e[blob + 1], 0.0f);
+    // Near the border the box's rows and columns are replicated.
+    const double corner = 0.5;  // no blob within 2 pixels of (0, 0)
+    EXPECT_FLOAT_EQ(h.relative[0], float(1.0 / (3.0 * (corner * corner + 1e-2))));
+    const std::vector<float> expected = expected_error(f.denoised[0], f);
+    EXPECT_NEAR(expected[blob], e[blob], 1e-4 * e[blob]) << "test helper disagrees";
 }
 
 TEST(ErrorEstimate, MaskedMeanCountsOnlyMaskedPixels) {
@@ -109,16 +133,17 @@ TEST(SafetyNet, IsNeverEstimatedWorseThanTheDenoisedImageOnAnyTile) {
         if ((i % n) % 3 == 0) ga[i] = gb[i] = t;  // perfect pixels
     }
     const int tile = 16;
-    const std::vector<float> w = safety_net_weights(ga.data(), gb.data(), h.a, h.b, tile);
+    const std::vector<float> w =
+        safety_net_weights(ga.data(), gb.data(), h.a, h.b, h.relative, tile);
     ASSERT_EQ(w.size(), size_t(5 * 4));
     std::vector<float> blended_a = ga, blended_b = gb;
     apply_safety_net(blended_a.data(), h.a, w, tile);
     apply_safety_net(blended_b.data(), h.b, w, tile);
     std::vector<float> ea(n), eb(n), da(n), db(n);
-    estimate_error(ea.data(), blended_a.data(), h.a, h.b);
-    estimate_error(eb.data(), blended_b.data(), h.b, h.a);
-    estimate_error(da.data(), HalfImage::Denoised, h.a, h.b);
-    estimate_error(db.data(), HalfImage::Denoised, h.b, h.a);
+    estimate_error(ea.data(), blended_a.data(), h.a, h.b, h.relative);
+    estimate_error(eb.data(), blended_b.data(), h.b, h.a, h.relative);
+    estimate_error(da.data(), HalfImage::Denoised, h.a, h.b, h.relative);
+    estimate_error(db.data(), HalfImage::Denoised, h.b, h.a, h.relative);
     for (int t = 0; t < int(w.size()); ++t) {
         EXPECT_GE(w[size_t(t)], 0.0f);
         EXPECT_LE(w[size_t(t)], 1.0f);
@@ -136,13 +161,13 @@ TEST(SafetyNet, KeepsAGoodCorrectionAndDropsABadOne) {
     const std::vector<float> truth = planar(f.truth);
     std::vector<float> garbage = planar(f.denoised[0]);
     for (float& v : garbage) v += 30.0f;
-    for (float alpha : safety_net_weights(truth.data(), truth.data(), h.a, h.b, 16))
+    for (float alpha : safety_net_weights(truth.data(), truth.data(), h.a, h.b, h.relative, 16))
         EXPECT_GT(alpha, 0.8f);
-    for (float alpha : safety_net_weights(garbage.data(), garbage.data(), h.a, h.b, 16))
+    for (float alpha : safety_net_weights(garbage.data(), garbage.data(), h.a, h.b, h.relative, 16))
         EXPECT_LT(alpha, 0.02f);
     // Where the correction changed nothing there is nothing to choose: keep it.
     const std::vector<float> za = planar(f.denoised[0]), zb = planar(f.denoised[1]);
-    for (float alpha : safety_net_weights(za.data(), zb.data(), h.a, h.b, 16))
+    for (float alpha : safety_net_weights(za.data(), zb.data(), h.a, h.b, h.relative, 16))
         EXPECT_EQ(alpha, 1.0f);
 }
 

@@ -57,8 +57,8 @@ TEST(HeldOut, EstimateOfTheCorrectedHalvesMatchesTheirTrueError) {
     const Halves h(f);
     const size_t n = size_t(f.width) * f.height;
     std::vector<float> ea(n), eb(n), both(n), expected(n);
-    estimate_error(ea.data(), planar(r.half_a).data(), h.a, h.b);
-    estimate_error(eb.data(), planar(r.half_b).data(), h.b, h.a);
+    estimate_error(ea.data(), planar(r.half_a).data(), h.a, h.b, h.relative);
+    estimate_error(eb.data(), planar(r.half_b).data(), h.b, h.a, h.relative);
     const std::vector<float> ta = expected_error(r.half_a, f), tb = expected_error(r.half_b, f);
     for (size_t i = 0; i < n; ++i)
         both[i] = 0.5f * (ea[i] + eb[i]), expected[i] = 0.5f * (ta[i] + tb[i]);

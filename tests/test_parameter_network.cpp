@@ -46,6 +46,23 @@ TEST(ParameterNetwork, PaperShapeHasTheExpectedParameterCount) {
     EXPECT_EQ(net.padded_inputs(), 16);
 }
 
+TEST(ParameterNetwork, InferenceWithSharedBuffersEqualsTheTrainingForward) {
+    // Inference alternates two activation buffers (the training forward keeps one per layer
+    // for backward()); the outputs must be the same bits, for deep and shallow networks.
+    for (int layers : {1, 2, 3, 8}) {
+        ParameterNetwork net(13, 15, layers, 16, 5);
+        const Batch b = make_batch(net, 11);
+        const size_t size = b.weights.size();
+        const float* trained = net.forward(b.input.data(), b.n, b.h, b.w, true);
+        const std::vector<float> expected(trained, trained + size);
+        const float* inferred = net.forward(b.input.data(), b.n, b.h, b.w, false);
+        EXPECT_EQ(std::vector<float>(inferred, inferred + size), expected) << layers << " layers";
+        // And again, now that the shared buffers hold the last run's activations.
+        inferred = net.forward(b.input.data(), b.n, b.h, b.w, false);
+        EXPECT_EQ(std::vector<float>(inferred, inferred + size), expected) << layers << " layers";
+    }
+}
+
 TEST(ParameterNetwork, BackwardMatchesFiniteDifferences) {
     ParameterNetwork net(5, 4, 2, 8, 7);
     const Batch b = make_batch(net, 3);

@@ -139,13 +139,13 @@ double estimate_halves(const Frame& f, const Estimate& estimate) {
 }
 double estimate_halves(const Frame& f, HalfImage image) {
     return estimate_halves(f, [&](float* dst, const HalfFrame& self, const HalfFrame& other, int) {
-        estimate_error(dst, image, self, other);
+        estimate_error(dst, image, self, other, f.relative);
     });
 }
 double estimate_halves(const Frame& f, const std::vector<float>& ga, const std::vector<float>& gb) {
     return estimate_halves(f,
                            [&](float* dst, const HalfFrame& self, const HalfFrame& other, int h) {
-                               estimate_error(dst, (h ? gb : ga).data(), self, other);
+                               estimate_error(dst, (h ? gb : ga).data(), self, other, f.relative);
                            });
 }
 
@@ -168,8 +168,9 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
                           use(in.normal_b, options.use_normal),
                           use(in.visibility_b, options.use_visibility),
                           use(in.depth_b, options.use_depth), domain),
-                width, height, 0.0f};
+                width, height, 0.0f, {}};
     frame.learning_rate = learning_rate(frame, options.learning_rate_scale);
+    frame.relative = relative_weights(frame.a, frame.b);
     report.learning_rate = frame.learning_rate;
     count_non_finite(report, frame.a, frame.b);
     const Features given = frame.a.features();
@@ -220,7 +221,7 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
     if (options.safety_net) {
         const std::vector<float> w =
             safety_net_weights(trained.corrected_a.data(), trained.corrected_b.data(), frame.a,
-                               frame.b, options.safety_tile);
+                               frame.b, frame.relative, options.safety_tile);
         apply_safety_net(trained.corrected_a.data(), frame.a, w, options.safety_tile);
         apply_safety_net(trained.corrected_b.data(), frame.b, w, options.safety_tile);
         report.safety_net_tiles = int(w.size());

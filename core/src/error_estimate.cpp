@@ -9,22 +9,59 @@ namespace {
 
 constexpr float kDenominatorFloor = 1e-2f;  // as in the relMSE and the training loss
 
-// 1 / (3 (mean_rgb(z_bar)^2 + 1e-2)) at (x, y), z_bar = (z_A + z_B) / 2: the per-channel
-// relMSE weight, with the mean of both denoised images standing in for the reference. It is
-// the same for both halves on purpose: a firefly in y_A brightens z_A, and a weight from
-// z_A alone would then shrink that half's terms but not the other's, biasing the estimate
-// upwards on every firefly; the mean treats both halves alike.
-float inverse_denominator(const HalfFrame& a, const HalfFrame& b, int x, int y) {
-    float m = 0.0f;
-    for (int c = 0; c < 3; ++c)
-        m += a.at(Plane(kDenoisedR + c), x, y)[0] + b.at(Plane(kDenoisedR + c), x, y)[0];
-    m /= 6.0f;
-    return 1.0f / (3.0f * (m * m + kDenominatorFloor));
+}  // namespace
+
+// Per pixel 1 / (3 (d^2 + 1e-2)), d the 5x5 box mean (edges replicated) of mean_rgb(z_bar),
+// z_bar = (z_A + z_B) / 2: the per-channel relMSE weight, with the denoised images standing
+// in for the reference. It is the same for both halves on purpose: a firefly in y_A brightens
+// z_A, and a weight from z_A alone would then shrink that half's terms but not the other's,
+// biasing the estimate upwards on every firefly. The box mean is there because single pixels
+// of z_bar are a poor stand-in for the reference's brightness: a strong denoiser turns a
+// firefly into a bright blob the reference does not have (dividing by it hid the blob's
+// error), and misses highlights the reference has. On ../shared/data the plain z_bar weight
+// put NFOR's error on the depth-of-field scene at 4-7 % of its true value and made the
+// safety net keep NFOR's blobs; with the box mean, ranking candidate corrections by the
+// estimate picks one within 10 % of the truly best on every frame checked (RESULTS.md).
+std::vector<float> relative_weights(const HalfFrame& a, const HalfFrame& b) {
+    constexpr int kRadius = 2;
+    const int w = a.width(), h = a.height();
+    std::vector<float> mean(size_t(w) * h), rows(mean.size()), weights(mean.size());
+#pragma omp parallel for schedule(static)
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            float m = 0.0f;
+            for (int c = 0; c < 3; ++c)
+                m += a.at(Plane(kDenoisedR + c), x, y)[0] + b.at(Plane(kDenoisedR + c), x, y)[0];
+            mean[size_t(y) * w + x] = m / 6.0f;
+        }
+        // Separable box sum, rows then columns, each in a fixed order.
+#pragma omp parallel for schedule(static)
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            float sum = 0.0f;
+            for (int dx = -kRadius; dx <= kRadius; ++dx)
+                sum += mean[size_t(y) * w + size_t(std::clamp(x + dx, 0, w - 1))];
+            rows[size_t(y) * w + x] = sum;
+        }
+    constexpr float kArea = float((2 * kRadius + 1) * (2 * kRadius + 1));
+#pragma omp parallel for schedule(static)
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            float sum = 0.0f;
+            for (int dy = -kRadius; dy <= kRadius; ++dy)
+                sum += rows[size_t(std::clamp(y + dy, 0, h - 1)) * w + x];
+            const float d = sum / kArea;
+            weights[size_t(y) * w + x] = 1.0f / (3.0f * (d * d + kDenominatorFloor));
+        }
+    return weights;
 }
+
+namespace {
 
 // The estimator for a candidate read through `value(c, x, y)`.
 template <class Value>
-void estimate_with(float* dst, const Value& value, const HalfFrame& half, const HalfFrame& other) {
+void estimate_with(float* dst, const Value& value, const HalfFrame& half, const HalfFrame& other,
+                   const std::vector<float>& relative) {
     const int w = half.width(), h = half.height();
 #pragma omp parallel for schedule(static)
     for (int y = 0; y < h; ++y)
@@ -36,25 +73,27 @@ void estimate_with(float* dst, const Value& value, const HalfFrame& half, const 
                 const float d = value(c, x, y) - yo, noise = yh - yo;
                 e += d * d - 0.5f * noise * noise;
             }
-            dst[size_t(y) * w + x] = e * inverse_denominator(half, other, x, y);
+            dst[size_t(y) * w + x] = e * relative[size_t(y) * w + x];
         }
 }
 
 }  // namespace
 
 void estimate_error(float* dst, const float* candidate, const HalfFrame& half,
-                    const HalfFrame& other) {
+                    const HalfFrame& other, const std::vector<float>& relative) {
     const size_t plane = size_t(half.width()) * half.height();
     const int w = half.width();
     estimate_with(
         dst, [&](int c, int x, int y) { return candidate[c * plane + size_t(y) * w + x]; }, half,
-        other);
+        other, relative);
 }
 
-void estimate_error(float* dst, HalfImage image, const HalfFrame& half, const HalfFrame& other) {
+void estimate_error(float* dst, HalfImage image, const HalfFrame& half, const HalfFrame& other,
+                    const std::vector<float>& relative) {
     const Plane first = image == HalfImage::Noisy ? kNoisyR : kDenoisedR;
     estimate_with(
-        dst, [&](int c, int x, int y) { return half.at(Plane(first + c), x, y)[0]; }, half, other);
+        dst, [&](int c, int x, int y) { return half.at(Plane(first + c), x, y)[0]; }, half, other,
+        relative);
 }
 
 double masked_mean(const std::vector<float>& map, const std::vector<unsigned char>* mask) {
@@ -66,7 +105,8 @@ double masked_mean(const std::vector<float>& map, const std::vector<unsigned cha
 }
 
 std::vector<float> safety_net_weights(const float* corrected_a, const float* corrected_b,
-                                      const HalfFrame& a, const HalfFrame& b, int tile) {
+                                      const HalfFrame& a, const HalfFrame& b,
+                                      const std::vector<float>& relative, int tile) {
     const int w = a.width(), h = a.height();
     const int tx = (w + tile - 1) / tile, ty = (h + tile - 1) / tile;
     const size_t plane = size_t(w) * h;
@@ -84,7 +124,7 @@ std::vector<float> safety_net_weights(const float* corrected_a, const float* cor
                     const HalfFrame& self = half ? b : a;
                     const HalfFrame& other = half ? a : b;
                     const float* g = half ? corrected_b : corrected_a;
-                    const double inv_d = inverse_denominator(self, other, x, y);
+                    const double inv_d = relative[size_t(y) * w + x];
                     for (int c = 0; c < 3; ++c) {
                         const double z = self.at(Plane(kDenoisedR + c), x, y)[0];
                         const double yo = other.at(Plane(kNoisyR + c), x, y)[0];

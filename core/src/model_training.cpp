@@ -253,8 +253,8 @@ bool train_model(TrainedModel& result, const Frame& frame, const Model& model,
                                params.data() + size_t(layout.count) * pixels, scratch);
             }
             timer.lap("held out: combination");
-            estimate_error(error_a.data(), candidate_a.data(), frame.a, frame.b);
-            estimate_error(error_b.data(), candidate_b.data(), frame.b, frame.a);
+            estimate_error(error_a.data(), candidate_a.data(), frame.a, frame.b, frame.relative);
+            estimate_error(error_b.data(), candidate_b.data(), frame.b, frame.a, frame.relative);
             const double e = 0.5 * (masked_mean(error_a, &scored) + masked_mean(error_b, &scored));
             result.estimate_per_epoch.push_back(e);  // network 0's epochs, then network 1's
             if (e < best) {
@@ -322,8 +322,8 @@ bool train_model(TrainedModel& result, const Frame& frame, const Model& model,
         result.loss_per_epoch.push_back(sum / n);
     }
     // The estimate of what is kept: held out, every pixel was predicted out of fold.
-    estimate_error(error_a.data(), result.corrected_a.data(), frame.a, frame.b);
-    estimate_error(error_b.data(), result.corrected_b.data(), frame.b, frame.a);
+    estimate_error(error_a.data(), result.corrected_a.data(), frame.a, frame.b, frame.relative);
+    estimate_error(error_b.data(), result.corrected_b.data(), frame.b, frame.a, frame.relative);
     result.estimate = 0.5 * (masked_mean(error_a, nullptr) + masked_mean(error_b, nullptr));
     result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
     timer.lap("held out: estimate");

@@ -17,7 +17,8 @@ namespace sspc {
 struct Frame {
     HalfFrame a, b;
     int width = 0, height = 0;
-    float learning_rate = 0.0f;  ///< lr = scale * sqrt(mean((y_A - y_B)^2 / 4))
+    float learning_rate = 0.0f;   ///< lr = scale * sqrt(mean((y_A - y_B)^2 / 4))
+    std::vector<float> relative;  ///< relative_weights(a, b): what every estimate weighs by
 };
 
 /// What a model is: the choices `auto` makes; everything else comes from the options.

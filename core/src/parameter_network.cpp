@@ -55,7 +55,7 @@ struct Plan {
     struct Step {
         dnnl::convolution_forward::primitive_desc fwd_pd;
         dnnl::convolution_forward fwd;
-        memory src, weights, bias, dst;  // dst: this layer's activation
+        memory src, weights, bias, dst;  // dst: this layer's activation (shared in inference)
         // training only
         dnnl::convolution_backward_data bwd_data;
         memory bwd_data_weights, diff_src;  // diff_src aliases the previous layer's diff_dst
@@ -271,7 +271,12 @@ Plan& ParameterNetwork::Impl::plan_for(int batch, int height, int width, bool tr
                        : plan.steps[l - 1].dst;
         s.weights = memory(s.fwd_pd.weights_desc(), engine);
         s.bias = memory(bias_desc, engine);
-        s.dst = memory(s.fwd_pd.dst_desc(), engine);
+        // Inference keeps no activations for a backward pass: layer l writes over layer
+        // l - 2's output (same shape and layout), so a frame needs two activation buffers
+        // instead of one per layer.
+        const bool reuse =
+            !training && l >= 2 && plan.steps[l - 2].dst.get_desc() == s.fwd_pd.dst_desc();
+        s.dst = reuse ? plan.steps[l - 2].dst : memory(s.fwd_pd.dst_desc(), engine);
 
         if (training) {
             const memory::desc dst_desc = s.fwd_pd.dst_desc();

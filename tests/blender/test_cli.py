@@ -53,6 +53,9 @@ def test_cli_frames_and_resume():
 def test_cli_errors():
     p = blender(BLEND, "-P", CLI, "--", "--frames", "3-1")
     assert p.returncode == 2 and "empty range" in p.stderr, (p.returncode, p.stderr)
+    p = blender(BLEND, "-P", CLI, "--", "--preset", "auto", "--time-budget", "-1")
+    assert p.returncode == 2 and "--time-budget -1.0: must be 0 or more" in p.stderr, \
+        (p.returncode, p.stderr)
     p = blender(NO_DENOISER_BLEND, "-P", CLI, "--", "--output",
                 os.path.join(WORK, "none", "x_"), *CHEAP_ARGS)
     assert p.returncode == 1 and "No denoiser" in p.stderr, (p.returncode, p.stderr)

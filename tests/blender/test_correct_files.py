@@ -75,8 +75,22 @@ def test_panel_preset_values_are_the_modules():
     assert set(sspc.presets()) == {n.lower() for n in addon.properties.PRESET_VALUES}
 
 
+def test_time_budget_goes_to_the_module_with_the_auto_preset_only():
+    s = common.configure(scene, preset="AUTO", time_budget=7.5, training_seed=0)
+    options = addon.pipeline.correction_options(s)
+    assert options["time_budget"] == 7.5, options
+    args = addon.pipeline.cli_arguments(options)
+    assert args[args.index("--time-budget") + 1] == "7.5", args
+    s.preset = "PAPER"
+    assert "time_budget" not in addon.pipeline.correction_options(s)
+    s.preset, s.time_budget = "AUTO", 0.0
+    assert "time_budget" not in addon.pipeline.correction_options(s)
+    s.preset = common.CHEAP.get("preset", "FAST")
+
+
 checks = common.Checks()
 checks.run(test_panel_preset_values_are_the_modules)
+checks.run(test_time_budget_goes_to_the_module_with_the_auto_preset_only)
 checks.run(test_same_pixels_as_the_command)
 checks.run(test_bad_inputs_are_reported)
 common.disable_addon()

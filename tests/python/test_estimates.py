@@ -26,12 +26,16 @@ def test_halves_are_the_images_whose_mean_is_the_output(frame):
 
 def test_estimate_of_the_halves_matches_a_numpy_computation():
     # The report's "output" is the estimator of error_estimate.hpp applied to the halves:
-    # ((g_h - y_o)^2 - (y_h - y_o)^2 / 2) / (mean_rgb((z_A + z_B) / 2)^2 + 1e-2).
+    # ((g_h - y_o)^2 - (y_h - y_o)^2 / 2) / (d^2 + 1e-2), d the 5x5 box mean (edges
+    # replicated) of mean_rgb((z_A + z_B) / 2).
     f = make_frame(48, 48, seed=3)
     _, report, (ga, gb) = run(f, halves=True, held_out=True, patch_size=16, epochs=2)
     ya, yb = np.maximum(f["noisy_a"], 0), np.maximum(f["noisy_b"], 0)
     za, zb = np.maximum(f["denoised_a"], 0), np.maximum(f["denoised_b"], 0)
-    d = ((za + zb) / 2).mean(axis=2, keepdims=True) ** 2 + 1e-2
+    m = np.pad(((za + zb) / 2).mean(axis=2), 2, mode="edge")
+    h, w = m.shape[0] - 4, m.shape[1] - 4
+    box = sum(m[dy:dy + h, dx:dx + w] for dy in range(5) for dx in range(5)) / 25
+    d = box[:, :, None] ** 2 + 1e-2
     noise = (ya - yb) ** 2 / 2
     ours = 0.5 * ((((ga - yb) ** 2 - noise) / d).mean() + (((gb - ya) ** 2 - noise) / d).mean())
     assert report["estimates"]["held_out"] is True

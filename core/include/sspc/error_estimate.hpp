@@ -5,14 +5,15 @@
 // independent of the other half's noise, so with y_o the other half's noisy image
 //     E[(c - y_o)^2] = (c - mu)^2 + var(y_o),
 // and for two halves of equal budget E[(y_h - y_o)^2] / 2 = var(y_o). Per pixel and channel
-//     e = ((c - y_o)^2 - (y_h - y_o)^2 / 2) / (mean_rgb(z_bar)^2 + 1e-2),  z_bar = (z_A + z_B) / 2,
-// therefore has the expectation (c - mu)^2 / (mean_rgb(z_bar)^2 + 1e-2), up to the small
-// dependence of z_bar on y_o: the relMSE of c against the render's expected value mu, with
-// the denoised images standing in for the reference in the denominator. Single pixels are
-// very noisy (e can be negative, fireflies dominate); means over many pixels are less so,
-// and the difference of two candidates scored against the same y_o much less still.
-// What it cannot see: any difference between mu and a reference rendered otherwise.
-// The estimate is of a half-budget image (the output averages two halves, and is better).
+//     e = ((c - y_o)^2 - (y_h - y_o)^2 / 2) / (d^2 + 1e-2),
+// d = the 5x5 box mean of mean_rgb(z_bar), z_bar = (z_A + z_B) / 2, therefore has the
+// expectation (c - mu)^2 / (d^2 + 1e-2), up to the small dependence of d on y_o: the relMSE
+// of c against the render's expected value mu, with the denoised images, smoothed, standing
+// in for the reference in the denominator (why smoothed: error_estimate.cpp). Single
+// pixels are very noisy (e can be negative, fireflies dominate); means over many pixels are less
+// so, and the difference of two candidates scored against the same y_o much less still. What it
+// cannot see: any difference between mu and a reference rendered otherwise. The estimate is of a
+// half-budget image (the output averages two halves, and is better).
 #pragma once
 
 #include <vector>
@@ -21,15 +22,21 @@
 
 namespace sspc {
 
+/// The estimate's per-pixel weight 1 / (3 (d^2 + 1e-2)) for the frame's halves `a` and `b`
+/// (one plane of the image's size; the same for either order): what every estimate_error()
+/// and safety_net_weights() call of the frame takes as `relative`. Compute it once per frame.
+std::vector<float> relative_weights(const HalfFrame& a, const HalfFrame& b);
+
 /// Writes the per-pixel estimate e (summed over RGB, divided by 3) of the candidate image
 /// `candidate` (3 planes, R G B, of the image's size, computed from `half` alone) into
 /// `dst` (one plane of the image's size). `other` is the other half of the frame.
 void estimate_error(float* dst, const float* candidate, const HalfFrame& half,
-                    const HalfFrame& other);
+                    const HalfFrame& other, const std::vector<float>& relative);
 
 /// The estimate of a half's own noisy and denoised images (which depend on that half only).
 enum class HalfImage { Noisy, Denoised };
-void estimate_error(float* dst, HalfImage image, const HalfFrame& half, const HalfFrame& other);
+void estimate_error(float* dst, HalfImage image, const HalfFrame& half, const HalfFrame& other,
+                    const std::vector<float>& relative);
 
 /// Mean of `map` (one plane of the image's size) over the pixels where `mask` is nonzero
 /// (nullptr: every pixel), summed in a fixed order. Returns 0 for an empty mask.
@@ -40,7 +47,8 @@ double masked_mean(const std::vector<float>& map, const std::vector<unsigned cha
 /// alpha * g_h + (1 - alpha) * z_h summed over both halves h. `corrected_a`/`_b` are g_A and
 /// g_B (3 planes each). A tile where g equals z everywhere gets alpha 1.
 std::vector<float> safety_net_weights(const float* corrected_a, const float* corrected_b,
-                                      const HalfFrame& a, const HalfFrame& b, int tile);
+                                      const HalfFrame& a, const HalfFrame& b,
+                                      const std::vector<float>& relative, int tile);
 
 /// Replaces `corrected` (3 planes of half h) by alpha * g_h + (1 - alpha) * z_h, alpha from
 /// `weights` (safety_net_weights' tiles).
