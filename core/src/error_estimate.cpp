@@ -25,6 +25,7 @@ constexpr float kDenominatorFloor = 1e-2f;  // as in the relMSE and the training
 std::vector<float> relative_weights(const HalfFrame& a, const HalfFrame& b) {
     constexpr int kRadius = 2;
     const int w = a.width(), h = a.height();
+    // mean_rgb(z_bar), then a separable box sum: rows, then columns, each in a fixed order.
     std::vector<float> mean(size_t(w) * h), rows(mean.size()), weights(mean.size());
 #pragma omp parallel for schedule(static)
     for (int y = 0; y < h; ++y)
@@ -34,7 +35,6 @@ std::vector<float> relative_weights(const HalfFrame& a, const HalfFrame& b) {
                 m += a.at(Plane(kDenoisedR + c), x, y)[0] + b.at(Plane(kDenoisedR + c), x, y)[0];
             mean[size_t(y) * w + x] = m / 6.0f;
         }
-        // Separable box sum, rows then columns, each in a fixed order.
 #pragma omp parallel for schedule(static)
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
