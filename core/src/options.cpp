@@ -36,8 +36,9 @@ Options paper_options() { return Options{}; }
 // Candidates are trained held out on 64² tiles (a quarter of the paper's pixels per epoch,
 // more Adam steps with batches of 4), stopped early by the held-out estimate and scored
 // without a reference; see model_selection.cpp. Chosen on ../shared/data (RESULTS.md):
-// 64² tiles beat 128² ones at the same cost, and 20 epochs with patience 3 cost less than
-// the paper's run on average.
+// 64² tiles beat 128² ones at the same cost; 20 epochs with patience 3 cost about what the
+// paper's run does (6.5 % more, idle, 2 threads); patience 2 was no faster on that data and
+// lost accuracy on the depth-of-field frames.
 Options auto_options() {
     Options o;
     o.preset = "auto";
