@@ -25,8 +25,8 @@ PRESET_ITEMS = (
      "Every official default (20 epochs, 19x19 window, 8x16 network): the best result, "
      "the slowest"),
     ("AUTO", "Auto",
-     "Per frame, tries windows, network sizes and features and keeps the one with the "
-     "lowest reference-free held-out error estimate (up to 20 epochs, early stopping); "
+     "Per frame, tries windows, network sizes and features, keeps the one with the "
+     "lowest reference-free held-out error estimate and refits it on the whole frame; "
      "blends back to the denoised image wherever the correction is estimated worse"),
 )
 

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 #include <tuple>
 
@@ -173,6 +174,21 @@ TEST(CombinationBorders, ImagesSmallerThanTheWindowMatchTheOracle) {
     for (auto [w, h] : {std::pair{1, 1}, std::pair{2, 3}, std::pair{7, 19}})
         expect_forward_matches_oracle(Setting::D, {true, true, true, false}, w, h, 19,
                                       unsigned(40 + w));
+}
+
+// A window wider than the frame was extended for would read other memory: an error instead.
+TEST(CombinationBorders, AWindowWiderThanTheExtendedDomainIsRejected) {
+    const Features features{true, true, true, false};
+    const RandomFrame f(16, 12, features, 53);
+    const Region region{0, 0, 16, 12};
+    const HalfFrame half = f.half(domain_for(16, 12, region, 13));
+    const ParamLayout l = ParamLayout::make(Setting::D, features);
+    const auto raw = random_params(l.count, region, 54);
+    std::vector<float> out(3 * 16 * 12), grad(raw.size());
+    EXPECT_NO_THROW(combine(out.data(), half, l, 13, region, raw.data()));
+    EXPECT_THROW(combine(out.data(), half, l, 19, region, raw.data()), std::invalid_argument);
+    EXPECT_THROW(combine_train(grad.data(), half, half, l, 19, region, raw.data(), 1.0f),
+                 std::invalid_argument);
 }
 
 // Every SIMD target compiled into this binary that the CPU runs (AVX-512, AVX2, SSE4,

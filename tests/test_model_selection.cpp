@@ -178,10 +178,99 @@ TEST(AutoPreset, ChoosesTheCandidateWithTheLowestHeldOutEstimate) {
     EXPECT_EQ(rep.features, best->features);
     EXPECT_EQ(rep.options.window, best->window);
     EXPECT_EQ(rep.options.hidden_layers, best->hidden_layers);
-    EXPECT_DOUBLE_EQ(rep.estimates.corrected, best->estimate);
+    EXPECT_EQ(best->estimate_per_epoch.size(), size_t(best->epochs_run));
+    EXPECT_DOUBLE_EQ(best->estimate, *std::min_element(best->estimate_per_epoch.begin(),
+                                                       best->estimate_per_epoch.end()));
     EXPECT_NE(rep.selection.find(best->model), std::string::npos) << rep.selection;
-    EXPECT_TRUE(rep.estimates.held_out);
+    EXPECT_NE(rep.selection.find("refitted on every tile"), std::string::npos) << rep.selection;
+    EXPECT_FALSE(rep.estimates.held_out);  // the refit's estimates are in sample
     EXPECT_LE(rep.estimates.output, rep.estimates.denoised + 1e-9);  // safety net on in auto
+}
+
+// The fixed-model options that train what auto chose in `rep` as `base` says.
+Options chosen_model(Options base, const Report& rep) {
+    base.auto_select = false, base.refit = false;
+    base.window = rep.options.window;
+    base.hidden_layers = rep.options.hidden_layers;
+    base.use_albedo = rep.options.use_albedo;
+    base.use_normal = rep.options.use_normal;
+    base.use_visibility = rep.options.use_visibility;
+    return base;
+}
+
+TEST(AutoPreset, RefitsTheChosenModelInSampleOnEveryTile) {
+    const KnownFrame f(64, 64, 0.5f, 31);
+    const Outcome chosen = run(f, quick_auto());
+    ASSERT_TRUE(chosen.status) << chosen.status.message;
+    Options fixed = chosen_model(quick_auto(), chosen.report);
+    fixed.held_out = false, fixed.early_stopping_patience = 0;
+    fixed.patch_stride = fixed.patch_size;
+    const Outcome refit = run(f, fixed);
+    ASSERT_TRUE(refit.status) << refit.status.message;
+    EXPECT_EQ(chosen.out, refit.out);
+    EXPECT_EQ(chosen.report.loss_per_epoch, refit.report.loss_per_epoch);
+}
+
+TEST(AutoPreset, WithoutRefitTheHeldOutNetworksOfTheChosenModelCorrectTheFrame) {
+    // The search trains only each candidate's first network; the chosen one's second
+    // network then trains as it would have from the start.
+    const KnownFrame f(64, 64, 0.5f, 32);
+    Options o = quick_auto();
+    o.refit = false;
+    const Outcome chosen = run(f, o);
+    ASSERT_TRUE(chosen.status) << chosen.status.message;
+    EXPECT_TRUE(chosen.report.estimates.held_out);
+    EXPECT_EQ(chosen.report.selection.find("refitted"), std::string::npos);
+    const Outcome fixed = run(f, chosen_model(o, chosen.report));
+    ASSERT_TRUE(fixed.status) << fixed.status.message;
+    EXPECT_EQ(chosen.out, fixed.out);
+    EXPECT_DOUBLE_EQ(chosen.report.estimates.corrected, fixed.report.estimates.corrected);
+}
+
+TEST(AutoPreset, ARefitThatDoesWorseOnTheHeldOutTilesGivesWayToTheHeldOutNetworks) {
+    // A learning rate far too high: the refit's 20 epochs end far from where the held-out
+    // network's best epoch was, which the check catches.
+    const KnownFrame f(64, 64, 0.5f, 37);
+    Options o = quick_auto();
+    o.epochs = 20;
+    o.learning_rate_scale = 1000.0f;
+    const Outcome r = run(f, o);
+    ASSERT_TRUE(r.status) << r.status.message;
+    ASSERT_NE(r.report.selection.find("was far worse, so the held-out networks correct the frame"),
+              std::string::npos)
+        << r.report.selection;
+    EXPECT_TRUE(r.report.estimates.held_out);
+    o.refit = false;
+    const Outcome held_out = run(f, o);
+    ASSERT_TRUE(held_out.status) << held_out.status.message;
+    EXPECT_EQ(r.out, held_out.out);
+}
+
+TEST(AutoPreset, TriesThePapersWindowOnlyWhenTheSmallerOneLoses) {
+    // The frame is extended for window 19 too (a window reading past it is an error).
+    int wide_tried = 0;
+    for (unsigned seed : {33u, 34u, 35u}) {
+        const KnownFrame f(64, 64, 0.5f, seed);
+        const Outcome r = run(f, quick_auto());
+        ASSERT_TRUE(r.status) << r.status.message;
+        const std::vector<CandidateModel>& c = r.report.candidates;
+        ASSERT_GE(c.size(), size_t(3));
+        EXPECT_EQ(c[0].window, 13);
+        EXPECT_EQ(c[1].window, 7);
+        const bool small_lost = c[1].verdict.rfind("rejected", 0) == 0;
+        EXPECT_EQ(c[2].window, small_lost ? 19 : 7) << c[1].verdict;
+        wide_tried += small_lost;
+    }
+    EXPECT_GT(wide_tried, 0) << "no frame exercised the wide window; pick other seeds";
+}
+
+TEST(AutoPreset, RefitNeedsAutoSelect) {
+    const KnownFrame f(32, 32, 0.5f, 36);
+    Options o = held_out_options();
+    o.refit = true;
+    const Outcome r = run(f, o);
+    EXPECT_EQ(r.status.code, Status::Code::InvalidArgument);
+    EXPECT_NE(r.status.message.find("refit needs auto_select"), std::string::npos);
 }
 
 TEST(AutoPreset, ATimeBudgetSkipsTheCandidatesThatDoNotFit) {

@@ -153,6 +153,10 @@ const std::vector<OptionField>& fields() {
                    "Choose window, network size and features by the held-out estimate "
                    "(the 'auto' preset).",
                    &sspc::Options::auto_select),
+        bool_field("refit",
+                   "With auto_select: train the chosen model once more on every tile and output "
+                   "that (in-sample estimates); False keeps the held-out networks' output.",
+                   &sspc::Options::refit),
         {"time_budget", "Seconds auto_select may spend (0: no limit).",
          [](const sspc::Options& o) { return py::float_(o.time_budget); },
          [](sspc::Options& o, py::handle v) {

@@ -20,6 +20,7 @@
 #include <array>
 #include <cstddef>
 #include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -479,11 +480,22 @@ void check_features(const ParamLayout& layout, const HalfFrame& half) {
         throw std::invalid_argument("combination: the layout reads a feature the frame lacks");
 }
 
+// Every window read must lie in the frame's extended domain: past it is other memory.
+void check_window(const HalfFrame& half, int window, const Region& region) {
+    const Region& d = half.domain();
+    const int r = window / 2;
+    if (region.x - r < d.x || region.y - r < d.y || region.x + region.width + r > d.x + d.width ||
+        region.y + region.height + r > d.y + d.height)
+        throw std::invalid_argument("combination: window " + std::to_string(window) +
+                                    " reads past the frame's extended domain");
+}
+
 }  // namespace
 
 void combine(float* out, const HalfFrame& half, const ParamLayout& layout, int window,
              const Region& region, const float* params) {
     check_features(layout, half);
+    check_window(half, window, region);
     detail::RowJob job;
     job.half = &half;
     job.layout = &layout;
@@ -498,6 +510,7 @@ double combine_train(float* grad, const HalfFrame& half, const HalfFrame& other,
                      const ParamLayout& layout, int window, const Region& region,
                      const float* params, float loss_scale) {
     check_features(layout, half);
+    check_window(half, window, region);
     detail::RowJob job;
     job.half = &half;
     job.other = &other;

@@ -155,9 +155,8 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
     StageTimer timer(report.timings);
     const int width = in.noisy_a.width, height = in.noisy_a.height;
     const int stride = options.held_out ? options.patch_size : options.patch_stride;
-    // options.window is the largest window of the run (auto only tries smaller ones).
     const Region domain =
-        patch_domain(width, height, options.patch_size, stride, options.window / 2);
+        patch_domain(width, height, options.patch_size, stride, largest_window(options) / 2);
     // Features the options leave out are not even copied.
     auto use = [](const ImageView& v, bool wanted) { return wanted ? v : ImageView{}; };
     Frame frame{HalfFrame(in.noisy_a, in.denoised_a, use(in.albedo_a, options.use_albedo),

@@ -1,5 +1,6 @@
 #include "model_selection.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -9,13 +10,20 @@ namespace sspc {
 namespace {
 
 // The search, greedy and in a fixed order so that a frame always gets the same answer:
-// the preset's model first, then a smaller window, then each feature left out in turn,
-// then a shallower network; a change is kept when it lowers the held-out estimate.
-// The candidates are those the trade study (benchmarks/RESULTS.md) found to matter.
+// the preset's model first, then a smaller window or, when that did not help, the paper's
+// wider one, then each feature left out in turn, then a shallower network; a change is kept
+// when it lowers the held-out estimate. The candidates are those the trade study
+// (benchmarks/RESULTS.md) found to matter.
 constexpr int kSmallWindow = 7;
+constexpr int kWideWindow = 19;
 constexpr int kShallowLayers = 4;
+// A refit whose estimate on the held-out tiles exceeds the chosen network's by this factor
+// failed. Not 1: that network's figure is the minimum over its epochs (biased low) and
+// estimates are noisy; on ../shared/data good refits came within 1.26x of it and the failed
+// ones (their true error that of the denoised input) at 2.3x and 3.3x (RESULTS.md).
+constexpr double kRefitFailure = 1.5;
 
-enum class Change { None, Window, DropVisibility, DropNormal, DropAlbedo, Shallow };
+enum class Change { None, Window, WideWindow, DropVisibility, DropNormal, DropAlbedo, Shallow };
 
 // The candidate `change` makes from `base`, or false when it does not apply.
 bool apply(Change change, const Model& base, Model& out) {
@@ -26,6 +34,9 @@ bool apply(Change change, const Model& base, Model& out) {
         case Change::Window:
             out.window = kSmallWindow;
             return base.window > kSmallWindow;
+        case Change::WideWindow:  // only while the smaller window was not adopted
+            out.window = kWideWindow;
+            return base.window > kSmallWindow && base.window < kWideWindow;
         case Change::DropVisibility:
             out.features.visibility = false;
             return base.features.visibility;
@@ -42,8 +53,9 @@ bool apply(Change change, const Model& base, Model& out) {
     return false;
 }
 
-const Change kOrder[] = {Change::None,       Change::Window,     Change::DropVisibility,
-                         Change::DropNormal, Change::DropAlbedo, Change::Shallow};
+const Change kOrder[] = {Change::None,           Change::Window,     Change::WideWindow,
+                         Change::DropVisibility, Change::DropNormal, Change::DropAlbedo,
+                         Change::Shallow};
 
 CandidateModel describe(const Model& m) {
     CandidateModel c;
@@ -59,11 +71,28 @@ std::string percent(double better, double worse) {
     return buf;
 }
 
+// The refit: the chosen model trained in sample on every tile of the held-out grid, for
+// every epoch (there is no held-out fold left to stop it early).
+Options refit_options(const Options& options) {
+    Options o = options;
+    o.held_out = false, o.early_stopping_patience = 0, o.patch_stride = o.patch_size;
+    return o;
+}
+
 }  // namespace
+
+int largest_window(const Options& options) {
+    return options.auto_select ? std::max(options.window, kWideWindow) : options.window;
+}
 
 int selection_ticks(const Options& options, const Features& given, int width, int height) {
     (void)given;
-    return int(std::size(kOrder)) * training_ticks(options, width, height);
+    // Every candidate's first network, then the refit and (when the refit is rejected, or
+    // without one) the chosen model's other networks.
+    const int per_network = network_ticks(options, width, height);
+    const int networks = training_ticks(options, width, height) / per_network;
+    const int refit = options.refit ? training_ticks(refit_options(options), width, height) : 0;
+    return int(std::size(kOrder)) * per_network + refit + (networks - 1) * per_network;
 }
 
 bool select_model(TrainedModel& best, std::vector<CandidateModel>& candidates, std::string& why,
@@ -77,23 +106,31 @@ bool select_model(TrainedModel& best, std::vector<CandidateModel>& candidates, s
     bool have_best = false;
     size_t chosen = candidates.size();
     double last_seconds = 0.0;
+    // Candidates are compared by their first network alone, on the fold it predicts (the
+    // same pixels for all): half the training per candidate, and the comparison is as fair.
+    // Then the chosen model is refitted on every tile (options.refit) or trains its second
+    // network, so that every pixel is corrected.
     for (Change change : kOrder) {
         Model model;
         if (!apply(change, have_best ? best.model : base, model)) continue;
         CandidateModel entry = describe(model);
         const double elapsed = std::chrono::duration<double>(Clock::now() - started).count();
-        // The next candidate costs about what the last one did.
+        // The next candidate costs about what the last one did; what follows the search
+        // about what the best one did per network (the refit trains on twice its tiles).
+        const double finish = best.seconds * (options.refit ? 2 : best.networks - 1);
         if (have_best && options.time_budget > 0.0 &&
-            elapsed + last_seconds > options.time_budget) {
+            elapsed + last_seconds + finish > options.time_budget) {
             entry.verdict = "skipped: time budget";  // nothing trained, estimate 0
             candidates.push_back(entry);
             continue;
         }
         TrainedModel trained;
-        if (!train_model(trained, frame, model, options, timer, tick)) return false;
+        start_model(trained, frame, model, options);
+        if (!train_network(trained, frame, options, timer, tick)) return false;
         last_seconds = trained.seconds;
         entry.epochs_run = trained.epochs_run;
         entry.estimate = trained.estimate;
+        entry.estimate_per_epoch = trained.estimate_per_epoch;
         entry.seconds = trained.seconds;
         if (!have_best || trained.estimate < best.estimate) {
             entry.verdict = have_best ? "adopted: " + percent(trained.estimate, best.estimate) +
@@ -115,6 +152,29 @@ bool select_model(TrainedModel& best, std::vector<CandidateModel>& candidates, s
     for (const CandidateModel& c : candidates) trained += c.verdict.rfind("skipped", 0) != 0;
     why = best.model.describe() + ": the lowest held-out estimated relMSE (" + buf + ") of " +
           std::to_string(trained) + " trained candidates";
+    if (options.refit && best.held_out) {  // (a frame of one tile trained in sample already)
+        TrainedModel refit;
+        if (!train_model(refit, frame, best.model, refit_options(options), timer, tick))
+            return false;
+        // Trained on every tile, the refit should do about as well on the chosen network's
+        // held-out tiles as that network did without seeing them. Where it does far worse,
+        // its training went wrong (seen on a firefly-laden frame, RESULTS.md) and the
+        // held-out networks are the safer correction.
+        const double there = estimate_over(refit, frame, best.predicted);
+        std::snprintf(buf, sizeof buf, "%.4g", there);
+        if (there <= kRefitFailure * best.estimate) {
+            best = std::move(refit);
+            why += ", then refitted on every tile";
+            return true;
+        }
+        why += "; its refit on every tile (" + std::string(buf) +
+               " there) was far worse, so the held-out networks correct the frame";
+    }
+    while (best.networks_trained < best.networks) {
+        if (!train_network(best, frame, options, timer, tick)) return false;
+        candidates[chosen].epochs_run = best.epochs_run;
+        candidates[chosen].seconds = best.seconds;
+    }
     return true;
 }
 

@@ -9,6 +9,10 @@
 
 namespace sspc {
 
+/// The widest window select_model() may try for these options (what the frame's extended
+/// domain must allow for).
+int largest_window(const Options& options);
+
 /// Upper bound of the TickFn units select_model() reports (every candidate trained).
 int selection_ticks(const Options& options, const Features& given, int width, int height);
 

@@ -165,6 +165,16 @@ std::vector<float> infer_parameters(ParameterNetwork& network, const Frame& fram
     return std::vector<float>(out, out + 2 * size_t(network.outputs()) * pixels);
 }
 
+// The estimated relMSE of the corrected halves g_A, g_B over the pixels of `mask`.
+double mean_estimate(const std::vector<float>& corrected_a, const std::vector<float>& corrected_b,
+                     const Frame& frame, const std::vector<unsigned char>& mask) {
+    const size_t pixels = size_t(frame.width) * frame.height;
+    std::vector<float> error_a(pixels), error_b(pixels);
+    estimate_error(error_a.data(), corrected_a.data(), frame.a, frame.b, frame.relative);
+    estimate_error(error_b.data(), corrected_b.data(), frame.b, frame.a, frame.relative);
+    return 0.5 * (masked_mean(error_a, &mask) + masked_mean(error_b, &mask));
+}
+
 bool held_out_possible(const Options& o, int width, int height) {
     if (!o.held_out) return false;
     const Folds folds(width, height, o.patch_size);
@@ -175,6 +185,11 @@ bool held_out_possible(const Options& o, int width, int height) {
 
 int training_ticks(const Options& o, int width, int height) {
     const bool held_out = held_out_possible(o, width, height);
+    return (held_out ? 2 : 1) * network_ticks(o, width, height);
+}
+
+int network_ticks(const Options& o, int width, int height) {
+    const bool held_out = held_out_possible(o, width, height);
     const int stride = o.held_out ? o.patch_size : o.patch_stride;
     const int patches = int(patch_grid(width, height, o.patch_size, stride).size());
     const int networks = held_out ? 2 : 1;
@@ -182,151 +197,169 @@ int training_ticks(const Options& o, int width, int height) {
     const int steps = (per_network + o.batch_size - 1) / o.batch_size;
     // Held out, each evaluation corrects the other fold; else the one network infers once.
     const int evaluations = held_out ? (o.early_stopping_patience > 0 ? o.epochs : 1) : 2;
-    return networks * ((o.warmup_step ? 1 : 0) + o.epochs * steps + evaluations);
+    return (o.warmup_step ? 1 : 0) + o.epochs * steps + evaluations;
 }
 
-bool train_model(TrainedModel& result, const Frame& frame, const Model& model,
-                 const Options& options, StageTimer& timer, const TickFn& tick) {
-    const auto start = Clock::now();
+double estimate_over(const TrainedModel& model, const Frame& frame,
+                     const std::vector<unsigned char>& mask) {
+    return mean_estimate(model.corrected_a, model.corrected_b, frame, mask);
+}
+
+void start_model(TrainedModel& result, const Frame& frame, const Model& model,
+                 const Options& options) {
+    const size_t pixels = size_t(frame.width) * frame.height;
     result = TrainedModel{};
     result.model = model;
+    result.held_out = held_out_possible(options, frame.width, frame.height);
+    result.networks = result.held_out ? 2 : 1;
+    result.corrected_a.assign(3 * pixels, 0.0f);
+    result.corrected_b.assign(3 * pixels, 0.0f);
+    result.predicted.assign(pixels, 0);
+}
+
+bool train_network(TrainedModel& result, const Frame& frame, const Options& options,
+                   StageTimer& timer, const TickFn& tick) {
+    const auto start = Clock::now();
+    const Model& model = result.model;
     const int width = frame.width, height = frame.height;
     const size_t pixels = size_t(width) * height;
     const ParamLayout layout = ParamLayout::make(options.setting, model.features);
     const std::vector<Plane> planes = network_planes(model.features);
-    const bool held_out = held_out_possible(options, width, height);
+    const bool held_out = result.held_out;
     const Folds folds(width, height, options.patch_size);
-    const int networks = held_out ? 2 : 1;
-    result.held_out = held_out;
-    result.corrected_a.assign(3 * pixels, 0.0f);
-    result.corrected_b.assign(3 * pixels, 0.0f);
+    const int k = result.networks_trained;
 
-    // Which pixels each network predicts (and is scored on): the other fold's.
+    // Which pixels this network predicts (and is scored on): the other fold's.
     std::vector<unsigned char> scored(pixels, 1);
-    std::vector<float> error_a(pixels), error_b(pixels), candidate_a, candidate_b, scratch;
-    std::vector<std::vector<double>> losses(static_cast<size_t>(networks));
+    std::vector<float> candidate_a, candidate_b, scratch;
+    std::vector<double> losses;
 
-    for (int k = 0; k < networks; ++k) {
-        const std::uint64_t seed = options.seed + 0x9E3779B97F4A7C15ull * std::uint64_t(k);
-        ParameterNetwork network(int(planes.size()), layout.count, model.hidden_layers,
-                                 model.hidden_width, seed);
-        result.network_parameters = network.parameter_count();
-        result.network_inputs = network.inputs();
-        result.network_outputs = network.outputs();
-        // Held out (even when the frame is too small for it) the grid is the tiles'.
-        const int stride = options.held_out ? options.patch_size : options.patch_stride;
-        const std::vector<Region> patches =
-            held_out ? folds.of_fold(k) : patch_grid(width, height, options.patch_size, stride);
-        std::vector<Region> predicted;  // clipped tiles of the other fold
-        if (held_out) {
-            for (const Region& t : folds.of_fold(1 - k)) {
-                const Region c = clip(t, width, height);
-                if (c.width > 0 && c.height > 0) predicted.push_back(c);
-            }
-            for (int y = 0; y < height; ++y)
-                for (int x = 0; x < width; ++x)
-                    scored[size_t(y) * width + x] = folds.fold_of_pixel(x, y) == 1 - k;
+    const std::uint64_t seed = options.seed + 0x9E3779B97F4A7C15ull * std::uint64_t(k);
+    ParameterNetwork network(int(planes.size()), layout.count, model.hidden_layers,
+                             model.hidden_width, seed);
+    result.network_parameters = network.parameter_count();
+    result.network_inputs = network.inputs();
+    result.network_outputs = network.outputs();
+    // Held out (even when the frame is too small for it) the grid is the tiles'.
+    const int stride = options.held_out ? options.patch_size : options.patch_stride;
+    const std::vector<Region> patches =
+        held_out ? folds.of_fold(k) : patch_grid(width, height, options.patch_size, stride);
+    std::vector<Region> predicted;  // clipped tiles of the other fold
+    if (held_out) {
+        for (const Region& t : folds.of_fold(1 - k)) {
+            const Region c = clip(t, width, height);
+            if (c.width > 0 && c.height > 0) predicted.push_back(c);
         }
-        Trainer trainer{frame,   layout,  options, model.window, planes,
-                        patches, network, timer,   {},           {}};
-        const int count = int(patches.size());
-        SplitMix64 rng(seed ^ 0x5EEDC0FFEEull);  // a stream apart from the initialisation
-        if (options.warmup_step) {
-            std::vector<int> batch(size_t(std::min(options.batch_size, 16)));
-            for (int& i : batch) i = int(rng.below(std::uint32_t(count)));
-            result.warmup_loss += trainer.step(batch) / networks;
-            ++result.adam_steps;
-            if (!tick("warm-up")) return false;
-        }
-
-        // Held out: after every epoch, correct the other fold and keep the best epoch's
-        // output (early stopping); without early stopping only the last epoch is scored.
-        double best = std::numeric_limits<double>::infinity();
-        int since_best = 0, best_epoch = 0;
-        auto evaluate = [&](int epoch) {
-            const std::vector<float> params = infer_parameters(network, frame, planes, timer);
-            candidate_a.assign(3 * pixels, 0.0f), candidate_b.assign(3 * pixels, 0.0f);
-            for (const Region& r : predicted) {
-                combine_region(candidate_a.data(), frame.a, layout, model.window, r, params.data(),
-                               scratch);
-                combine_region(candidate_b.data(), frame.b, layout, model.window, r,
-                               params.data() + size_t(layout.count) * pixels, scratch);
-            }
-            timer.lap("held out: combination");
-            estimate_error(error_a.data(), candidate_a.data(), frame.a, frame.b, frame.relative);
-            estimate_error(error_b.data(), candidate_b.data(), frame.b, frame.a, frame.relative);
-            const double e = 0.5 * (masked_mean(error_a, &scored) + masked_mean(error_b, &scored));
-            result.estimate_per_epoch.push_back(e);  // network 0's epochs, then network 1's
-            if (e < best) {
-                best = e, since_best = 0;
-                best_epoch = epoch;
-                for (int c = 0; c < 3; ++c)
-                    for (size_t i = 0; i < pixels; ++i)
-                        if (scored[i]) {
-                            result.corrected_a[c * pixels + i] = candidate_a[c * pixels + i];
-                            result.corrected_b[c * pixels + i] = candidate_b[c * pixels + i];
-                        }
-            } else {
-                ++since_best;
-            }
-            timer.lap("held out: estimate");
-        };
-
-        std::vector<int> order(static_cast<size_t>(count));
-        for (int e = 0; e < options.epochs; ++e) {
-            std::iota(order.begin(), order.end(), 0);
-            for (int i = count - 1; i > 0; --i)  // Fisher-Yates
-                std::swap(order[size_t(i)], order[rng.below(std::uint32_t(i + 1))]);
-            const int per_epoch = (count + options.batch_size - 1) / options.batch_size;
-            double epoch_loss = 0.0;
-            for (int s = 0; s < per_epoch; ++s) {
-                const auto first = order.begin() + s * options.batch_size;
-                const auto last = order.begin() + std::min(count, (s + 1) * options.batch_size);
-                epoch_loss += trainer.step(std::vector<int>(first, last));
-                ++result.adam_steps;
-                if (!tick("epoch " + std::to_string(e + 1) + "/" + std::to_string(options.epochs)))
-                    return false;
-            }
-            losses[size_t(k)].push_back(epoch_loss / per_epoch);
-            result.epochs_run = std::max(result.epochs_run, e + 1);
-            if (held_out && (options.early_stopping_patience > 0 || e + 1 == options.epochs)) {
-                evaluate(e + 1);
-                if (!tick("held-out estimate")) return false;
-                if (options.early_stopping_patience > 0 &&
-                    since_best >= options.early_stopping_patience)
-                    break;
-            }
-        }
-        if (held_out && options.epochs == 0) evaluate(0);
-        result.best_epochs.push_back(held_out ? best_epoch : result.epochs_run);
-
-        if (!held_out) {  // the one network corrects the whole frame
-            const std::vector<float> params = infer_parameters(network, frame, planes, timer);
-            if (!tick("inference")) return false;
-            const Region image{0, 0, width, height};
-            combine(result.corrected_a.data(), frame.a, layout, model.window, image, params.data());
-            combine(result.corrected_b.data(), frame.b, layout, model.window, image,
-                    params.data() + size_t(layout.count) * pixels);
-            timer.lap("inference: combination");
-            if (!tick("inference")) return false;
-        }
+        for (int y = 0; y < height; ++y)
+            for (int x = 0; x < width; ++x)
+                scored[size_t(y) * width + x] = folds.fold_of_pixel(x, y) == 1 - k;
+    }
+    Trainer trainer{frame, layout, options, model.window, planes, patches, network, timer, {}, {}};
+    const int count = int(patches.size());
+    SplitMix64 rng(seed ^ 0x5EEDC0FFEEull);  // a stream apart from the initialisation
+    if (options.warmup_step) {
+        std::vector<int> batch(size_t(std::min(options.batch_size, 16)));
+        for (int& i : batch) i = int(rng.below(std::uint32_t(count)));
+        result.warmup_loss += trainer.step(batch) / result.networks;
+        ++result.adam_steps;
+        if (!tick("warm-up")) return false;
     }
 
+    // Held out: after every epoch, correct the other fold and keep the best epoch's
+    // output (early stopping); without early stopping only the last epoch is scored.
+    double best = std::numeric_limits<double>::infinity();
+    int since_best = 0, best_epoch = 0;
+    auto evaluate = [&](int epoch) {
+        const std::vector<float> params = infer_parameters(network, frame, planes, timer);
+        candidate_a.assign(3 * pixels, 0.0f), candidate_b.assign(3 * pixels, 0.0f);
+        for (const Region& r : predicted) {
+            combine_region(candidate_a.data(), frame.a, layout, model.window, r, params.data(),
+                           scratch);
+            combine_region(candidate_b.data(), frame.b, layout, model.window, r,
+                           params.data() + size_t(layout.count) * pixels, scratch);
+        }
+        timer.lap("held out: combination");
+        const double e = mean_estimate(candidate_a, candidate_b, frame, scored);
+        result.estimate_per_epoch.push_back(e);  // network 0's epochs, then network 1's
+        if (e < best) {
+            best = e, since_best = 0;
+            best_epoch = epoch;
+            for (int c = 0; c < 3; ++c)
+                for (size_t i = 0; i < pixels; ++i)
+                    if (scored[i]) {
+                        result.corrected_a[c * pixels + i] = candidate_a[c * pixels + i];
+                        result.corrected_b[c * pixels + i] = candidate_b[c * pixels + i];
+                    }
+        } else {
+            ++since_best;
+        }
+        timer.lap("held out: estimate");
+    };
+
+    std::vector<int> order(static_cast<size_t>(count));
+    for (int e = 0; e < options.epochs; ++e) {
+        std::iota(order.begin(), order.end(), 0);
+        for (int i = count - 1; i > 0; --i)  // Fisher-Yates
+            std::swap(order[size_t(i)], order[rng.below(std::uint32_t(i + 1))]);
+        const int per_epoch = (count + options.batch_size - 1) / options.batch_size;
+        double epoch_loss = 0.0;
+        for (int s = 0; s < per_epoch; ++s) {
+            const auto first = order.begin() + s * options.batch_size;
+            const auto last = order.begin() + std::min(count, (s + 1) * options.batch_size);
+            epoch_loss += trainer.step(std::vector<int>(first, last));
+            ++result.adam_steps;
+            if (!tick("epoch " + std::to_string(e + 1) + "/" + std::to_string(options.epochs)))
+                return false;
+        }
+        losses.push_back(epoch_loss / per_epoch);
+        result.epochs_run = std::max(result.epochs_run, e + 1);
+        if (held_out && (options.early_stopping_patience > 0 || e + 1 == options.epochs)) {
+            evaluate(e + 1);
+            if (!tick("held-out estimate")) return false;
+            if (options.early_stopping_patience > 0 &&
+                since_best >= options.early_stopping_patience)
+                break;
+        }
+    }
+    if (held_out && options.epochs == 0) evaluate(0);
+    result.best_epochs.push_back(held_out ? best_epoch : result.epochs_run);
+
+    if (!held_out) {  // the one network corrects the whole frame
+        const std::vector<float> params = infer_parameters(network, frame, planes, timer);
+        if (!tick("inference")) return false;
+        const Region image{0, 0, width, height};
+        combine(result.corrected_a.data(), frame.a, layout, model.window, image, params.data());
+        combine(result.corrected_b.data(), frame.b, layout, model.window, image,
+                params.data() + size_t(layout.count) * pixels);
+        timer.lap("inference: combination");
+        if (!tick("inference")) return false;
+    }
+    for (size_t i = 0; i < pixels; ++i) result.predicted[i] |= scored[i];
+    result.network_losses.push_back(std::move(losses));
+    ++result.networks_trained;
+
     // Mean loss per epoch over the networks that ran it.
+    result.loss_per_epoch.clear();
     for (size_t e = 0;; ++e) {
         double sum = 0.0;
         int n = 0;
-        for (const auto& l : losses)
+        for (const auto& l : result.network_losses)
             if (e < l.size()) sum += l[e], ++n;
         if (n == 0) break;
         result.loss_per_epoch.push_back(sum / n);
     }
     // The estimate of what is kept: held out, every pixel was predicted out of fold.
-    estimate_error(error_a.data(), result.corrected_a.data(), frame.a, frame.b, frame.relative);
-    estimate_error(error_b.data(), result.corrected_b.data(), frame.b, frame.a, frame.relative);
-    result.estimate = 0.5 * (masked_mean(error_a, nullptr) + masked_mean(error_b, nullptr));
-    result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    result.estimate = estimate_over(result, frame, result.predicted);
+    result.seconds += std::chrono::duration<double>(Clock::now() - start).count();
     timer.lap("held out: estimate");
+    return true;
+}
+
+bool train_model(TrainedModel& result, const Frame& frame, const Model& model,
+                 const Options& options, StageTimer& timer, const TickFn& tick) {
+    start_model(result, frame, model, options);
+    while (result.networks_trained < result.networks)
+        if (!train_network(result, frame, options, timer, tick)) return false;
     return true;
 }
 

@@ -48,6 +48,11 @@ struct TrainedModel {
     long long network_parameters = 0;  ///< of one network
     int network_inputs = 0, network_outputs = 0;
     double seconds = 0.0;
+    /// Held out, two networks each predict the other's fold; train_network() trains them
+    /// one at a time, so that a search can compare models by their first network alone.
+    int networks = 1, networks_trained = 0;
+    std::vector<std::vector<double>> network_losses;  ///< per trained network, per epoch
+    std::vector<unsigned char> predicted;             ///< per pixel: a trained network predicted it
 };
 
 /// One unit of work done (an Adam step, an evaluation, an inference); false cancels.
@@ -60,8 +65,27 @@ std::vector<Plane> network_planes(const Features& features);
 /// Units of work train_model() reports through its TickFn for these options.
 int training_ticks(const Options& options, int width, int height);
 
-/// Trains `model` on `frame` as `options` say (held out or not, early stopping) and applies
-/// it to both halves. Returns false when `tick` cancelled (`result` is then incomplete).
+/// Units of work one train_network() call reports (training_ticks() over the networks).
+int network_ticks(const Options& options, int width, int height);
+
+/// The estimated relMSE (error_estimate.hpp) of `model`'s corrected halves over the pixels
+/// where `mask` (one byte per pixel) is nonzero.
+double estimate_over(const TrainedModel& model, const Frame& frame,
+                     const std::vector<unsigned char>& mask);
+
+/// Resets `result` to `model`, untrained: nothing predicted, every output pixel zero.
+void start_model(TrainedModel& result, const Frame& frame, const Model& model,
+                 const Options& options);
+
+/// Trains the next untrained network of `result` as `options` say (early stopping when held
+/// out), writes its output into the pixels it predicts (held out: the other fold's; else
+/// every pixel) and updates the estimate, over every pixel predicted so far, and the losses.
+/// Returns false when `tick` cancelled (`result` is then incomplete).
+bool train_network(TrainedModel& result, const Frame& frame, const Options& options,
+                   StageTimer& timer, const TickFn& tick);
+
+/// start_model() and train_network() for every network: `model` trained on `frame` and
+/// applied to both halves. Returns false when `tick` cancelled.
 bool train_model(TrainedModel& result, const Frame& frame, const Model& model,
                  const Options& options, StageTimer& timer, const TickFn& tick);
 

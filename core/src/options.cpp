@@ -35,10 +35,10 @@ Options balanced_options() {
 Options paper_options() { return Options{}; }
 // Candidates are trained held out on 64² tiles (a quarter of the paper's pixels per epoch,
 // more Adam steps with batches of 4), stopped early by the held-out estimate and scored
-// without a reference; see model_selection.cpp. Chosen on ../shared/data (RESULTS.md):
-// 64² tiles beat 128² ones at the same cost; 20 epochs with patience 3 cost about what the
-// paper's run does (6.5 % more, idle, 2 threads); patience 2 was no faster on that data and
-// lost accuracy on the depth-of-field frames.
+// without a reference; the chosen model is then refitted on every tile. Chosen on
+// ../shared/data (RESULTS.md): 64² tiles beat 128² ones at the same cost; patience 2 was no
+// faster than 3 and lost accuracy on the depth-of-field frames; the refit is better than the
+// held-out networks' output on all 16 frames (each held-out network sees half the tiles).
 Options auto_options() {
     Options o;
     o.preset = "auto";
@@ -51,6 +51,7 @@ Options auto_options() {
     o.warmup_step = false;
     o.window = 13;
     o.safety_net = true;
+    o.refit = true;
     return o;
 }
 
@@ -62,7 +63,8 @@ const PresetEntry kPresets[] = {
     {"paper", "every official default (20 epochs, 19x19 window, 8x16 network)", paper_options},
     {"auto",
      "per frame, picks features, window and network size by a reference-free held-out error "
-     "estimate; blends back to the denoised image where the correction is estimated worse",
+     "estimate, refits that model on the whole frame and blends back to the denoised image "
+     "where the correction is estimated worse",
      auto_options},
 };
 
@@ -119,6 +121,7 @@ std::string validate(const Options& o) {
         return "early_stopping_patience needs held_out (it watches the held-out estimate)";
     if (o.auto_select && !o.held_out)
         return "auto_select needs held_out (it compares held-out estimates)";
+    if (o.refit && !o.auto_select) return "refit needs auto_select (it refits the chosen model)";
     if (o.safety_tile < 1 || o.safety_tile > 1024)
         return bad("safety_tile", "must be in [1, 1024]", o.safety_tile);
     if (!(o.time_budget >= 0.0)) return "time_budget must be >= 0 seconds";

@@ -34,6 +34,12 @@ std::string number(double v) {
 
 const char* flag(bool b) { return b ? "true" : "false"; }
 
+std::string numbers(const std::vector<double>& list) {
+    std::string j = "[";
+    for (size_t i = 0; i < list.size(); ++i) j += (i ? ", " : "") + number(list[i]);
+    return j + "]";
+}
+
 std::string names(const std::vector<std::string>& list) {
     std::string j = "[";
     for (size_t i = 0; i < list.size(); ++i) j += (i ? ", " : "") + quoted(list[i]);
@@ -63,16 +69,14 @@ std::string Report::to_json() const {
          ", \"early_stopping_patience\": " + std::to_string(o.early_stopping_patience) +
          ", \"safety_net\": " + flag(o.safety_net) +
          ", \"safety_tile\": " + std::to_string(o.safety_tile) +
-         ", \"auto_select\": " + flag(o.auto_select) +
+         ", \"auto_select\": " + flag(o.auto_select) + ", \"refit\": " + flag(o.refit) +
          ", \"time_budget\": " + number(o.time_budget) + "},\n";
     j += "  \"features\": " + names(features) + ",\n  \"timings\": {";
     for (size_t i = 0; i < timings.size(); ++i)
         j += (i ? ", " : "") + quoted(timings[i].first) + ": " + number(timings[i].second);
     j += "},\n  \"total_seconds\": " + number(total_seconds) + ",\n";
-    j += "  \"loss_per_epoch\": [";
-    for (size_t i = 0; i < loss_per_epoch.size(); ++i)
-        j += (i ? ", " : "") + number(loss_per_epoch[i]);
-    j += "],\n  \"warmup_loss\": " + number(warmup_loss) + ",\n";
+    j += "  \"loss_per_epoch\": " + numbers(loss_per_epoch);
+    j += ",\n  \"warmup_loss\": " + number(warmup_loss) + ",\n";
     j += "  \"adam_steps\": " + std::to_string(adam_steps) + ",\n";
     j += "  \"learning_rate\": " + number(learning_rate) + ",\n";
     j += "  \"network_parameters\": " + std::to_string(network_parameters) + ",\n";
@@ -107,8 +111,9 @@ std::string Report::to_json() const {
              ", \"hidden_width\": " + std::to_string(c.hidden_width) +
              ", \"features\": " + names(c.features) +
              ", \"epochs_run\": " + std::to_string(c.epochs_run) +
-             ", \"estimate\": " + number(c.estimate) + ", \"seconds\": " + number(c.seconds) +
-             ", \"verdict\": " + quoted(c.verdict) + "}";
+             ", \"estimate\": " + number(c.estimate) +
+             ", \"estimate_per_epoch\": " + numbers(c.estimate_per_epoch) +
+             ", \"seconds\": " + number(c.seconds) + ", \"verdict\": " + quoted(c.verdict) + "}";
     }
     j += "]\n}\n";
     return j;

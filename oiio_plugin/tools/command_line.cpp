@@ -99,6 +99,7 @@ bool parse_command_line(int argc, const char* const* argv, CommandLine& out, std
         {"--held-out", [](sspc::Options& o) { o.held_out = true; }},
         {"--safety-net", [](sspc::Options& o) { o.safety_net = true; }},
         {"--no-safety-net", [](sspc::Options& o) { o.safety_net = false; }},
+        {"--no-refit", [](sspc::Options& o) { o.refit = false; }},
         {"--no-albedo", [](sspc::Options& o) { o.use_albedo = false; }},
         {"--no-normal", [](sspc::Options& o) { o.use_normal = false; }},
         {"--no-visibility", [](sspc::Options& o) { o.use_visibility = false; }},
@@ -283,6 +284,8 @@ std::string usage_text() {
            "                          blend tiles back to the denoised image where that lowers\n"
            "                          the estimated error (on in auto)\n"
            "  --safety-tile N         the safety net's tile side (default 16)\n"
+           "  --no-refit              auto: output the held-out networks' correction rather\n"
+           "                          than the chosen model refitted on every tile\n"
            "  --time-budget SECONDS   auto: try further models only while time is left\n"
            "Every run prints reference-free error estimates (each half against the other\n"
            "half's noisy image): relMSE of a half-budget image, for comparing, not measuring.\n"

@@ -541,10 +541,24 @@ TEST(SspcCommand, AutoPresetSaysWhatItChoseAndUsesTheSafetyNet) {
                                  "--epochs", "1", "--hidden-width", "8", "--time-budget", "0.001"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.err.find("auto chose window 13, 8x8 network"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("estimated relMSE per half, no reference (held out): noisy "),
+    EXPECT_NE(r.err.find("then refitted on every tile"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("estimated relMSE per half, no reference (in-sample, optimistic for "
+                         "the correction): noisy "),
               std::string::npos)
         << r.err;
     EXPECT_NE(r.err.find("tiles back to the denoised image"), std::string::npos) << r.err;
+}
+
+TEST(SspcCommand, AutoWithoutRefitKeepsTheHeldOutCorrection) {
+    ScratchDir dir;
+    const auto r = run_sspc(std::vector<std::string>{
+        kSeedA, kSeedB, "-o", dir.file("out.exr"), "--preset", "auto", "--epochs", "1",
+        "--hidden-width", "8", "--time-budget", "0.001", "--no-refit"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.err.find("refitted"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("estimated relMSE per half, no reference (held out): noisy "),
+              std::string::npos)
+        << r.err;
 }
 
 TEST(SspcCommand, TimeBudgetMustBeANonNegativeNumber) {

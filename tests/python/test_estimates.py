@@ -53,12 +53,15 @@ def test_auto_preset_lists_its_candidates_and_chooses_one():
     chosen = report["candidates"][verdicts.index("chosen")]
     assert chosen["model"] in report["selection"]
     assert report["features"] == chosen["features"]
+    assert len(chosen["estimate_per_epoch"]) == chosen["epochs_run"]
+    assert chosen["estimate"] == min(chosen["estimate_per_epoch"])
+    assert report["options"]["refit"] is True and report["estimates"]["held_out"] is False
     assert report["estimates"]["output"] <= report["estimates"]["denoised"] + 1e-9
 
 
 def test_new_options_round_trip_and_validate():
     o = sspc.preset("auto")
-    assert o.auto_select and o.held_out and o.safety_net
+    assert o.auto_select and o.held_out and o.safety_net and o.refit
     o.time_budget = 2.5
     o.use_albedo = False
     assert o.to_dict()["time_budget"] == 2.5 and o.to_dict()["use_albedo"] is False
@@ -66,3 +69,5 @@ def test_new_options_round_trip_and_validate():
         o.time_budget = "soon"
     with pytest.raises(ValueError, match="early_stopping_patience needs held_out"):
         run(make_frame(), early_stopping_patience=2)
+    with pytest.raises(ValueError, match="refit needs auto_select"):
+        run(make_frame(), refit=True)

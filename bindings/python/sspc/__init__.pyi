@@ -63,6 +63,9 @@ class Options:
     """Tile side of the safety net."""
     auto_select: bool
     """Choose window, network size and features by the held-out estimate (preset 'auto')."""
+    refit: bool
+    """With auto_select: train the chosen model once more on every tile and output that
+    (in-sample estimates); False keeps the held-out networks' output."""
     time_budget: float
     """Seconds auto_select may spend (0: no limit)."""
     @property
@@ -94,6 +97,7 @@ class Options:
         safety_net: bool = ...,
         safety_tile: int = ...,
         auto_select: bool = ...,
+        refit: bool = ...,
         time_budget: float = ...,
     ) -> None:
         """Options of `preset` with overrides (TypeError: bad name or type; ValueError: bad value)."""
@@ -151,6 +155,7 @@ def correct(
     safety_net: bool = ...,
     safety_tile: int = ...,
     auto_select: bool = ...,
+    refit: bool = ...,
     time_budget: float = ...,
     halves: bool = False,
 ) -> Any:

@@ -54,6 +54,13 @@ struct Options {
     /// `auto`: choose the window, the network size and the features per frame by the
     /// held-out error estimate, training each candidate with early stopping.
     bool auto_select = false;
+    /// With auto_select: train the chosen model once more on every tile, in sample, for all
+    /// `epochs`, and output that network's correction (the estimates are then in-sample,
+    /// flagged so); false keeps the held-out networks' output, whose estimates are unbiased.
+    /// Each held-out network sees half the tiles; on ../shared/data the refit's correction is
+    /// better on all 16 frames (seed 0, benchmarks/RESULTS.md). A refit that fails (far
+    /// worse than the held-out network on its tiles) gives way to the held-out networks.
+    bool refit = false;
     /// Seconds `auto` may spend (0: no limit). It always finishes the first candidate, then
     /// tries the others only while the budget allows, and keeps the best one it finished.
     double time_budget = 0.0;

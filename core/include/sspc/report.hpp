@@ -35,8 +35,12 @@ struct CandidateModel {
     std::string model;  ///< e.g. "window 13, 8x16 network, albedo+normal+visibility"
     int window = 0, hidden_layers = 0, hidden_width = 0;
     std::vector<std::string> features;
-    int epochs_run = 0;     ///< epochs the longest-training network ran (early stopping)
-    double estimate = 0.0;  ///< held-out estimated relMSE (0 when skipped)
+    int epochs_run = 0;  ///< epochs the longest-training network ran (early stopping)
+    /// Held-out estimated relMSE of the candidate's first network on the fold it predicts,
+    /// the same pixels for every candidate: what they are compared by (0 when skipped).
+    /// Only the chosen one trains its second network (ErrorEstimates::corrected covers both).
+    double estimate = 0.0;
+    std::vector<double> estimate_per_epoch;  ///< the first network's, after each epoch
     double seconds = 0.0;
     std::string verdict;  ///< "chosen", "kept", "rejected", "skipped: time budget"
 };
