@@ -20,7 +20,8 @@ constexpr int kShallowLayers = 4;
 // A refit whose estimate on the held-out tiles exceeds the chosen network's by this factor
 // failed. Not 1: that network's figure is the minimum over its epochs (biased low) and
 // estimates are noisy; on ../shared/data good refits came within 1.26x of it and the failed
-// ones (their true error that of the denoised input) at 2.3x and 3.3x (RESULTS.md).
+// ones (their true error that of the denoised input) at 2.3x and 3.3x; one good refit, at
+// 2.0x on that same firefly-laden frame, is turned down too (RESULTS.md).
 constexpr double kRefitFailure = 1.5;
 
 enum class Change { None, Window, WideWindow, DropVisibility, DropNormal, DropAlbedo, Shallow };

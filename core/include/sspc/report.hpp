@@ -38,7 +38,8 @@ struct CandidateModel {
     int epochs_run = 0;  ///< epochs the longest-training network ran (early stopping)
     /// Held-out estimated relMSE of the candidate's first network on the fold it predicts,
     /// the same pixels for every candidate: what they are compared by (0 when skipped).
-    /// Only the chosen one trains its second network (ErrorEstimates::corrected covers both).
+    /// The chosen one is then refitted on every tile or trains its second network, and
+    /// ErrorEstimates::corrected is about that output.
     double estimate = 0.0;
     std::vector<double> estimate_per_epoch;  ///< the first network's, after each epoch
     double seconds = 0.0;
