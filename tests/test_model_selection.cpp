@@ -229,14 +229,17 @@ TEST(AutoPreset, WithoutRefitTheHeldOutNetworksOfTheChosenModelCorrectTheFrame) 
 
 TEST(AutoPreset, ARefitThatDoesWorseOnTheHeldOutTilesGivesWayToTheHeldOutNetworks) {
     // A learning rate far too high: the refit's 20 epochs end far from where the held-out
-    // network's best epoch was, which the check catches.
-    const KnownFrame f(64, 64, 0.5f, 37);
+    // network's best epoch was, which the check catches, with either batch.
+    const KnownFrame f(128, 128, 0.5f, 37);  // 16 tiles: batches of 4 and of 8 differ
     Options o = quick_auto();
     o.epochs = 20;
     o.learning_rate_scale = 1000.0f;
     const Outcome r = run(f, o);
     ASSERT_TRUE(r.status) << r.status.message;
-    ASSERT_NE(r.report.selection.find("was far worse, so the held-out networks correct the frame"),
+    // Both attempts, batches of 4 and of 8, fail.
+    ASSERT_NE(r.report.selection.find("with batches of 8 too"), std::string::npos)
+        << r.report.selection;
+    ASSERT_NE(r.report.selection.find("so the held-out networks correct the frame"),
               std::string::npos)
         << r.report.selection;
     EXPECT_TRUE(r.report.estimates.held_out);
@@ -244,6 +247,19 @@ TEST(AutoPreset, ARefitThatDoesWorseOnTheHeldOutTilesGivesWayToTheHeldOutNetwork
     const Outcome held_out = run(f, o);
     ASSERT_TRUE(held_out.status) << held_out.status.message;
     EXPECT_EQ(r.out, held_out.out);
+}
+
+TEST(AutoPreset, ARefitIsNotRetriedWithBatchesThatHoldTheSameTiles) {
+    const KnownFrame f(64, 64, 0.5f, 37);  // 4 tiles: one batch of 4 holds them all
+    Options o = quick_auto();
+    o.epochs = 20;
+    o.learning_rate_scale = 1000.0f;
+    const Outcome r = run(f, o);
+    ASSERT_TRUE(r.status) << r.status.message;
+    const std::string& why = r.report.selection;
+    EXPECT_NE(why.find("with batches of 4, it did far worse there"), std::string::npos) << why;
+    EXPECT_EQ(why.find("batches of 8"), std::string::npos) << why;
+    EXPECT_NE(why.find("so the held-out networks correct the frame"), std::string::npos) << why;
 }
 
 TEST(AutoPreset, TriesThePapersWindowOnlyWhenTheSmallerOneLoses) {

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "sspc/patch_grid.hpp"
+
 namespace sspc {
 
 namespace {
@@ -20,9 +22,10 @@ constexpr int kShallowLayers = 4;
 // A refit whose estimate on the held-out tiles exceeds the chosen network's by this factor
 // failed. Not 1: that network's figure is the minimum over its epochs (biased low) and
 // estimates are noisy; on ../shared/data good refits came within 1.26x of it and the failed
-// ones (their true error that of the denoised input) at 2.3x and 3.3x; one good refit, at
-// 2.0x on that same firefly-laden frame, is turned down too (RESULTS.md).
+// ones (their true error that of the denoised input) at 2.3x and 3.3x, a poor one at 2.0x
+// (RESULTS.md).
 constexpr double kRefitFailure = 1.5;
+constexpr int kRefitAttempts = 2;
 
 enum class Change { None, Window, WideWindow, DropVisibility, DropNormal, DropAlbedo, Shallow };
 
@@ -73,10 +76,12 @@ std::string percent(double better, double worse) {
 }
 
 // The refit: the chosen model trained in sample on every tile of the held-out grid, for
-// every epoch (there is no held-out fold left to stop it early).
-Options refit_options(const Options& options) {
+// every epoch (there is no held-out fold left to stop it early); each further attempt
+// doubles the batch.
+Options refit_options(const Options& options, int attempt) {
     Options o = options;
     o.held_out = false, o.early_stopping_patience = 0, o.patch_stride = o.patch_size;
+    o.batch_size <<= attempt;
     return o;
 }
 
@@ -88,11 +93,13 @@ int largest_window(const Options& options) {
 
 int selection_ticks(const Options& options, const Features& given, int width, int height) {
     (void)given;
-    // Every candidate's first network, then the refit and (when the refit is rejected, or
-    // without one) the chosen model's other networks.
+    // Every candidate's first network, then the refit's attempts and (when they fail, or
+    // without a refit) the chosen model's other networks.
     const int per_network = network_ticks(options, width, height);
     const int networks = training_ticks(options, width, height) / per_network;
-    const int refit = options.refit ? training_ticks(refit_options(options), width, height) : 0;
+    int refit = 0;
+    for (int attempt = 0; options.refit && attempt < kRefitAttempts; ++attempt)
+        refit += training_ticks(refit_options(options, attempt), width, height);
     return int(std::size(kOrder)) * per_network + refit + (networks - 1) * per_network;
 }
 
@@ -154,22 +161,32 @@ bool select_model(TrainedModel& best, std::vector<CandidateModel>& candidates, s
     why = best.model.describe() + ": the lowest held-out estimated relMSE (" + buf + ") of " +
           std::to_string(trained) + " trained candidates";
     if (options.refit && best.held_out) {  // (a frame of one tile trained in sample already)
-        TrainedModel refit;
-        if (!train_model(refit, frame, best.model, refit_options(options), timer, tick))
-            return false;
         // Trained on every tile, the refit should do about as well on the chosen network's
         // held-out tiles as that network did without seeing them. Where it does far worse,
-        // its training went wrong (seen on a firefly-laden frame, RESULTS.md) and the
-        // held-out networks are the safer correction.
-        const double there = estimate_over(refit, frame, best.predicted);
-        std::snprintf(buf, sizeof buf, "%.4g", there);
-        if (there <= kRefitFailure * best.estimate) {
-            best = std::move(refit);
-            why += ", then refitted on every tile";
-            return true;
+        // its training went wrong: on a firefly-laden frame (RESULTS.md) the loss stalled
+        // with batches of 4 and trained with 8, whose steps are half as noisy. When both
+        // fail, the held-out networks are the safer correction.
+        const size_t tiles =
+            patch_grid(frame.width, frame.height, options.patch_size, options.patch_size).size();
+        for (int attempt = 0; attempt < kRefitAttempts; ++attempt) {
+            const Options o = refit_options(options, attempt);
+            if (attempt > 0 && size_t(o.batch_size / 2) >= tiles) break;  // the same batches
+            TrainedModel refit;
+            if (!train_model(refit, frame, best.model, o, timer, tick)) return false;
+            const double there = estimate_over(refit, frame, best.predicted);
+            std::snprintf(buf, sizeof buf, "%.4g", there);
+            const std::string batches = "batches of " + std::to_string(o.batch_size);
+            if (there <= kRefitFailure * best.estimate) {
+                why += attempt == 0 ? ", then refitted on every tile"
+                                    : ", so it was refitted with " + batches;
+                best = std::move(refit);
+                return true;
+            }
+            why += attempt == 0 ? "; refitted on every tile with " + batches +
+                                      ", it did far worse there (" + buf + ")"
+                                : ", with " + batches + " too (" + buf + ")";
         }
-        why += "; its refit on every tile (" + std::string(buf) +
-               " there) was far worse, so the held-out networks correct the frame";
+        why += ", so the held-out networks correct the frame";
     }
     while (best.networks_trained < best.networks) {
         if (!train_network(best, frame, options, timer, tick)) return false;

@@ -59,7 +59,8 @@ struct Options {
     /// flagged so); false keeps the held-out networks' output, whose estimates are unbiased.
     /// Each held-out network sees half the tiles; on ../shared/data the refit's correction is
     /// better on all 16 frames (seed 0, benchmarks/RESULTS.md). A refit that fails (far
-    /// worse than the held-out network on its tiles) gives way to the held-out networks.
+    /// worse than the held-out network on its tiles) is retried with twice the batch, then
+    /// gives way to the held-out networks.
     bool refit = false;
     /// Seconds `auto` may spend (0: no limit). It always finishes the first candidate, then
     /// tries the others only while the budget allows, and keeps the best one it finished.
