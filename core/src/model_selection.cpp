@@ -125,7 +125,7 @@ bool select_model(TrainedModel& best, std::vector<CandidateModel>& candidates, s
         const double elapsed = std::chrono::duration<double>(Clock::now() - started).count();
         // The next candidate costs about what the last one did; what follows the search
         // about what the best one did per network (the refit trains on twice its tiles).
-        const double finish = best.seconds * (options.refit ? 2 : best.networks - 1);
+        const double finish = best.seconds * (options.refit ? 2 : best.networks() - 1);
         if (have_best && options.time_budget > 0.0 &&
             elapsed + last_seconds + finish > options.time_budget) {
             entry.verdict = "skipped: time budget";  // nothing trained, estimate 0
@@ -173,7 +173,8 @@ bool select_model(TrainedModel& best, std::vector<CandidateModel>& candidates, s
             if (attempt > 0 && size_t(o.batch_size / 2) >= tiles) break;  // the same batches
             TrainedModel refit;
             if (!train_model(refit, frame, best.model, o, timer, tick)) return false;
-            const double there = estimate_over(refit, frame, best.predicted);
+            const double there =
+                estimate_over(refit.corrected_a, refit.corrected_b, frame, best.predicted);
             std::snprintf(buf, sizeof buf, "%.4g", there);
             const std::string batches = "batches of " + std::to_string(o.batch_size);
             if (there <= kRefitFailure * best.estimate) {
@@ -188,7 +189,7 @@ bool select_model(TrainedModel& best, std::vector<CandidateModel>& candidates, s
         }
         why += ", so the held-out networks correct the frame";
     }
-    while (best.networks_trained < best.networks) {
+    while (best.networks_trained < best.networks()) {
         if (!train_network(best, frame, options, timer, tick)) return false;
         candidates[chosen].epochs_run = best.epochs_run;
         candidates[chosen].seconds = best.seconds;

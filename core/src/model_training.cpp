@@ -165,16 +165,6 @@ std::vector<float> infer_parameters(ParameterNetwork& network, const Frame& fram
     return std::vector<float>(out, out + 2 * size_t(network.outputs()) * pixels);
 }
 
-// The estimated relMSE of the corrected halves g_A, g_B over the pixels of `mask`.
-double mean_estimate(const std::vector<float>& corrected_a, const std::vector<float>& corrected_b,
-                     const Frame& frame, const std::vector<unsigned char>& mask) {
-    const size_t pixels = size_t(frame.width) * frame.height;
-    std::vector<float> error_a(pixels), error_b(pixels);
-    estimate_error(error_a.data(), corrected_a.data(), frame.a, frame.b, frame.relative);
-    estimate_error(error_b.data(), corrected_b.data(), frame.b, frame.a, frame.relative);
-    return 0.5 * (masked_mean(error_a, &mask) + masked_mean(error_b, &mask));
-}
-
 bool held_out_possible(const Options& o, int width, int height) {
     if (!o.held_out) return false;
     const Folds folds(width, height, o.patch_size);
@@ -200,9 +190,13 @@ int network_ticks(const Options& o, int width, int height) {
     return (o.warmup_step ? 1 : 0) + o.epochs * steps + evaluations;
 }
 
-double estimate_over(const TrainedModel& model, const Frame& frame,
-                     const std::vector<unsigned char>& mask) {
-    return mean_estimate(model.corrected_a, model.corrected_b, frame, mask);
+double estimate_over(const std::vector<float>& corrected_a, const std::vector<float>& corrected_b,
+                     const Frame& frame, const std::vector<unsigned char>& mask) {
+    const size_t pixels = size_t(frame.width) * frame.height;
+    std::vector<float> error_a(pixels), error_b(pixels);
+    estimate_error(error_a.data(), corrected_a.data(), frame.a, frame.b, frame.relative);
+    estimate_error(error_b.data(), corrected_b.data(), frame.b, frame.a, frame.relative);
+    return 0.5 * (masked_mean(error_a, &mask) + masked_mean(error_b, &mask));
 }
 
 void start_model(TrainedModel& result, const Frame& frame, const Model& model,
@@ -211,7 +205,6 @@ void start_model(TrainedModel& result, const Frame& frame, const Model& model,
     result = TrainedModel{};
     result.model = model;
     result.held_out = held_out_possible(options, frame.width, frame.height);
-    result.networks = result.held_out ? 2 : 1;
     result.corrected_a.assign(3 * pixels, 0.0f);
     result.corrected_b.assign(3 * pixels, 0.0f);
     result.predicted.assign(pixels, 0);
@@ -260,7 +253,7 @@ bool train_network(TrainedModel& result, const Frame& frame, const Options& opti
     if (options.warmup_step) {
         std::vector<int> batch(size_t(std::min(options.batch_size, 16)));
         for (int& i : batch) i = int(rng.below(std::uint32_t(count)));
-        result.warmup_loss += trainer.step(batch) / result.networks;
+        result.warmup_loss += trainer.step(batch) / result.networks();
         ++result.adam_steps;
         if (!tick("warm-up")) return false;
     }
@@ -279,7 +272,7 @@ bool train_network(TrainedModel& result, const Frame& frame, const Options& opti
                            params.data() + size_t(layout.count) * pixels, scratch);
         }
         timer.lap("held out: combination");
-        const double e = mean_estimate(candidate_a, candidate_b, frame, scored);
+        const double e = estimate_over(candidate_a, candidate_b, frame, scored);
         result.estimate_per_epoch.push_back(e);  // network 0's epochs, then network 1's
         if (e < best) {
             best = e, since_best = 0;
@@ -349,7 +342,8 @@ bool train_network(TrainedModel& result, const Frame& frame, const Options& opti
         result.loss_per_epoch.push_back(sum / n);
     }
     // The estimate of what is kept: held out, every pixel was predicted out of fold.
-    result.estimate = estimate_over(result, frame, result.predicted);
+    result.estimate =
+        estimate_over(result.corrected_a, result.corrected_b, frame, result.predicted);
     result.seconds += std::chrono::duration<double>(Clock::now() - start).count();
     timer.lap("held out: estimate");
     return true;
@@ -358,7 +352,7 @@ bool train_network(TrainedModel& result, const Frame& frame, const Options& opti
 bool train_model(TrainedModel& result, const Frame& frame, const Model& model,
                  const Options& options, StageTimer& timer, const TickFn& tick) {
     start_model(result, frame, model, options);
-    while (result.networks_trained < result.networks)
+    while (result.networks_trained < result.networks())
         if (!train_network(result, frame, options, timer, tick)) return false;
     return true;
 }

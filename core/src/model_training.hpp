@@ -50,7 +50,8 @@ struct TrainedModel {
     double seconds = 0.0;
     /// Held out, two networks each predict the other's fold; train_network() trains them
     /// one at a time, so that a search can compare models by their first network alone.
-    int networks = 1, networks_trained = 0;
+    int networks() const { return held_out ? 2 : 1; }
+    int networks_trained = 0;
     std::vector<std::vector<double>> network_losses;  ///< per trained network, per epoch
     std::vector<unsigned char> predicted;             ///< per pixel: a trained network predicted it
 };
@@ -68,10 +69,10 @@ int training_ticks(const Options& options, int width, int height);
 /// Units of work one train_network() call reports (training_ticks() over the networks).
 int network_ticks(const Options& options, int width, int height);
 
-/// The estimated relMSE (error_estimate.hpp) of `model`'s corrected halves over the pixels
-/// where `mask` (one byte per pixel) is nonzero.
-double estimate_over(const TrainedModel& model, const Frame& frame,
-                     const std::vector<unsigned char>& mask);
+/// The estimated relMSE (error_estimate.hpp) of the corrected halves g_A, g_B (3 planes
+/// each) over the pixels where `mask` (one byte per pixel) is nonzero.
+double estimate_over(const std::vector<float>& corrected_a, const std::vector<float>& corrected_b,
+                     const Frame& frame, const std::vector<unsigned char>& mask);
 
 /// Resets `result` to `model`, untrained: nothing predicted, every output pixel zero.
 void start_model(TrainedModel& result, const Frame& frame, const Model& model,
