@@ -2,30 +2,88 @@
 """Seed-averaged accuracy of the paper preset against the official algorithm's figures.
 
 Reads the JSON of `sspc_bench --benchmark_filter=BM_Accuracy --benchmark_format=json` and the
-official table in TARGETS.md, and prints a Markdown table: per scene, budget and denoiser the
-relMSE of noisy, denoised, ours (mean and range over seeds) and the official mean, with the
-ratio ours / official.
+official table in TARGETS.md, and prints two Markdown tables:
 
-    build/benchmarks/sspc_bench --benchmark_filter=BM_Accuracy --benchmark_format=json > acc.json
+1. the issue's criterion: per scene, budget and denoiser the relMSE of noisy, denoised, ours
+   (mean and range over seeds 0, 1, 2) and the official mean, with the ratio ours / official;
+2. where the JSON holds more seeds (SSPC_ACCURACY_SEEDS=10), the seed noise: our mean over
+   every seed with its standard error, how many standard errors it lies from the official
+   mean (our seeds' spread standing in for the official runs', which TARGETS.md gives only as
+   a range), and the share of all 3-seed subsets of our seeds whose mean is within 5 % of the
+   official figure or below it — how often the criterion holds for a run of 3 seeds.
+
+    SSPC_ACCURACY_SEEDS=10 build/benchmarks/sspc_bench --benchmark_filter=BM_Accuracy \\
+        --benchmark_format=json > acc.json
     benchmarks/accuracy_table.py acc.json ../shared/data/TARGETS.md
 """
+import itertools
 import json
+import math
 import re
+import statistics
 import sys
 from collections import defaultdict
 
+TOLERANCE = 1.05  # the issue's "within 5 % of (or below)"
+
 
 def official_figures(targets_md):
-    """{(scene, spp, denoiser): official mean relMSE} from TARGETS.md's table."""
+    """{(scene, spp, denoiser): (official mean relMSE, number of runs)} from TARGETS.md."""
     figures = {}
     for line in open(targets_md, encoding="utf-8"):
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        if len(cells) >= 6 and cells[1].isdigit():
+        if len(cells) >= 8 and cells[1].isdigit():
             try:
-                figures[(cells[0], cells[1], cells[2])] = float(cells[5])
+                figures[(cells[0], cells[1], cells[2])] = (float(cells[5]), int(cells[7]))
             except ValueError:
                 pass  # "pending"
     return figures
+
+
+def criterion_table(by_case, reference, official):
+    print("| scene | spp | denoiser | noisy | denoised | ours: mean | range | n | official "
+          "| ours/official | within 5 % or below | below denoised |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    met = 0
+    for case in sorted(by_case):
+        values = [v for seed, v in sorted(by_case[case].items()) if seed < 3]
+        if not values:
+            continue
+        mean = sum(values) / len(values)
+        noisy, denoised = reference[case]
+        ref, _ = official.get(case, (None, 0))
+        ratio = f"{mean / ref:.3f}" if ref else "n/a"
+        within = "n/a" if not ref else "yes" if mean <= TOLERANCE * ref else "no"
+        met += within == "yes"
+        below = "yes" if mean < denoised else "no"
+        if ref and ref >= denoised:
+            below += " (official: no)"
+        print(f"| {case[0]} | {case[1]} | {case[2]} | {noisy:.5f} | {denoised:.5f} | {mean:.5f} "
+              f"| {min(values):.5f}–{max(values):.5f} | {len(values)} "
+              f"| {ref if ref else 'n/a'} | {ratio} | {within} | {below} |")
+    print(f"\nWithin 5 % of the official figure or below it: {met} of {len(by_case)}.")
+
+
+def noise_table(by_case, official):
+    print("| scene | spp | denoiser | ours: mean ± s.e. | sd | n | official (n) | ours/official "
+          "| s.e. from official | 3-seed subsets within 5 % |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    all_pass = 1.0
+    for case in sorted(by_case):
+        values = list(by_case[case].values())
+        ref, runs = official.get(case, (None, 0))
+        if len(values) < 4 or not ref:
+            continue
+        mean, sd = statistics.fmean(values), statistics.stdev(values)
+        z = (mean - ref) / (sd * math.sqrt(1 / len(values) + 1 / runs))
+        triples = [sum(t) / 3 for t in itertools.combinations(values, 3)]
+        share = sum(t <= TOLERANCE * ref for t in triples) / len(triples)
+        all_pass *= share
+        print(f"| {case[0]} | {case[1]} | {case[2]} | {mean:.5f} ± {sd / math.sqrt(len(values)):.5f} "
+              f"| {sd:.5f} | {len(values)} | {ref} ({runs}) | {mean / ref:.3f} | {z:+.2f} "
+              f"| {share:.0%} |")
+    print(f"\nShare of 3-seed draws that would meet the criterion on every case at once "
+          f"(product of the last column): {all_pass:.2%}.")
 
 
 def main():
@@ -33,27 +91,21 @@ def main():
         sys.exit(__doc__)
     runs = json.load(open(sys.argv[1], encoding="utf-8"))["benchmarks"]
     official = official_figures(sys.argv[2])
-    by_case = defaultdict(list)
+    by_case = defaultdict(dict)  # case -> {seed: relMSE}
     reference = {}
     for run in runs:
         m = re.match(r"BM_Accuracy/(\w+)/(\d+)/(\w+)/seed:(\d+)", run["name"])
         if not m or "relMSE" not in run:
             continue
         case = m.groups()[:3]
-        by_case[case].append(run["relMSE"])
+        by_case[case][int(m.group(4))] = run["relMSE"]
         reference[case] = (run["relMSE noisy"], run["relMSE denoised"])
-
-    print("| scene | spp | denoiser | noisy | denoised | ours: mean | range | n | official | ours/official |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
-    for case in sorted(by_case):
-        values = by_case[case]
-        mean = sum(values) / len(values)
-        noisy, denoised = reference[case]
-        ref = official.get(case)
-        ratio = f"{mean / ref:.3f}" if ref else "n/a"
-        print(f"| {case[0]} | {case[1]} | {case[2]} | {noisy:.5f} | {denoised:.5f} | {mean:.5f} "
-              f"| {min(values):.5f}–{max(values):.5f} | {len(values)} "
-              f"| {ref if ref else 'n/a'} | {ratio} |")
+    if not by_case:
+        sys.exit(f"accuracy_table: no BM_Accuracy run with a relMSE in {sys.argv[1]}")
+    criterion_table(by_case, reference, official)
+    if any(len(v) >= 4 for v in by_case.values()):
+        print()
+        noise_table(by_case, official)
 
 
 if __name__ == "__main__":

@@ -223,11 +223,24 @@ void BM_Accuracy(benchmark::State& state, const std::string& scene, const std::s
     state.counters["total (s)"] = report.total_seconds;
 }
 
+// Training seeds per case in BM_Accuracy: $SSPC_ACCURACY_SEEDS, else the 3 the issue's
+// criterion averages. More seeds tell the seed noise from a real difference.
+int accuracy_seeds() {
+    const char* env = std::getenv("SSPC_ACCURACY_SEEDS");
+    const int n = env ? std::atoi(env) : 3;
+    if (n < 1) {
+        std::fprintf(stderr, "SSPC_ACCURACY_SEEDS=%s: needs a positive number of seeds\n", env);
+        std::exit(2);
+    }
+    return n;
+}
+
 void register_scenes() {
+    const int seeds = accuracy_seeds();
     for (const char* scene : {"cornell", "dof_monkeys", "glossy_interior", "volume"})
         for (const char* spp : {"128", "32"})
             for (bool nfor : {false, true})
-                for (int seed : {0, 1, 2})
+                for (int seed = 0; seed < seeds; ++seed)
                     benchmark::RegisterBenchmark(
                         ("BM_Accuracy/" + std::string(scene) + "/" + spp + "/" +
                          (nfor ? "nfor" : "bilateral") + "/seed:" + std::to_string(seed))

@@ -7,6 +7,9 @@ packages=(
     libopenimageio-dev openimageio-tools python3-openimageio libopencolorio-dev libopenexr-dev
     pybind11-dev python3-dev python3-numpy python3-pytest
     libhwy-dev libdnnl-dev libbenchmark-dev libgtest-dev
+    # oneDNN's CMake package config requires OpenCL (its GPU runtime); libdnnl-dev only
+    # recommends it, and recommends are not installed here.
+    ocl-icd-opencl-dev
     blender xvfb python3-matplotlib
 )
 missing=()
