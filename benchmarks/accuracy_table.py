@@ -79,7 +79,8 @@ def noise_table(by_case, official):
         triples = [sum(t) / 3 for t in itertools.combinations(values, 3)]
         share = sum(t <= TOLERANCE * ref for t in triples) / len(triples)
         all_pass *= share
-        print(f"| {case[0]} | {case[1]} | {case[2]} | {mean:.5f} ± {sd / math.sqrt(len(values)):.5f} "
+        print(f"| {case[0]} | {case[1]} | {case[2]} | "
+              f"{mean:.5f} ± {sd / math.sqrt(len(values)):.5f} "
               f"| {sd:.5f} | {len(values)} | {ref} ({runs}) | {mean / ref:.3f} | {z:+.2f} "
               f"| {share:.0%} |")
     print(f"\nShare of 3-seed draws that would meet the criterion on every case at once "

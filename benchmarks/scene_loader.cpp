@@ -65,11 +65,16 @@ Inputs SceneFrame::inputs() const {
         return ImageView::interleaved(p.data(), width, height, c);
     };
     Inputs in;
-    in.noisy_a = v(noisy_a, 3), in.noisy_b = v(noisy_b, 3);
-    in.denoised_a = v(denoised_a, 3), in.denoised_b = v(denoised_b, 3);
-    in.albedo_a = v(albedo_a, 3), in.albedo_b = v(albedo_b, 3);
-    in.normal_a = v(normal_a, 3), in.normal_b = v(normal_b, 3);
-    in.visibility_a = v(visibility_a, 1), in.visibility_b = v(visibility_b, 1);
+    in.view(Half::A, BufferKind::Noisy) = v(noisy_a, 3);
+    in.view(Half::B, BufferKind::Noisy) = v(noisy_b, 3);
+    in.view(Half::A, BufferKind::Denoised) = v(denoised_a, 3);
+    in.view(Half::B, BufferKind::Denoised) = v(denoised_b, 3);
+    in.view(Half::A, BufferKind::Albedo) = v(albedo_a, 3);
+    in.view(Half::B, BufferKind::Albedo) = v(albedo_b, 3);
+    in.view(Half::A, BufferKind::Normal) = v(normal_a, 3);
+    in.view(Half::B, BufferKind::Normal) = v(normal_b, 3);
+    in.view(Half::A, BufferKind::Visibility) = v(visibility_a, 1);
+    in.view(Half::B, BufferKind::Visibility) = v(visibility_b, 1);
     return in;
 }
 

@@ -28,7 +28,7 @@ pybind11_add_module(sspc_python MODULE
     src/module.cpp
     src/options_binding.cpp
     src/progress_bridge.cpp
-    src/report_dict.cpp
+    src/record_python.cpp
 )
 target_link_libraries(sspc_python PRIVATE sspc::core)
 if(TARGET sspc::command)

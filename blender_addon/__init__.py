@@ -25,12 +25,17 @@ bl_info = {
     "support": "COMMUNITY",
 }
 
-from . import backend, jobs, operators, pipeline, properties, runner, ui
+from . import (backend, correction_options, denoiser_route, errors, jobs, operators,  # noqa: E402
+               output_paths, properties, result_image, run_summary, runner, scene_settings,
+               seed_render, ui)
 
 if "_loaded" in globals():  # script reload: pick up edited submodules
     import importlib
 
-    for _m in (backend, pipeline, jobs, runner, properties, ui, operators):
+    # Each after the modules it imports from.
+    for _m in (errors, backend, scene_settings, denoiser_route, output_paths, seed_render,
+               correction_options, result_image, run_summary, jobs, runner, properties, ui,
+               operators):
         importlib.reload(_m)
 _loaded = True
 

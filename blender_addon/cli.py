@@ -68,7 +68,21 @@ def parse_frames(spec):
     return [f for f in frames if not (f in seen or seen.add(f))]
 
 
-def parse_args(argv):
+def add_option_argument(group, addon, name):
+    """--NAME for module option `name`: its type and help from the module's option table."""
+    option = addon.option_table.OPTIONS[name]
+    flag = "--" + name.replace("_", "-")
+    if option["type"] == "bool":
+        group.add_argument(flag, action=argparse.BooleanOptionalAction, help=option["doc"])
+    elif option["type"] == "setting":
+        group.add_argument(flag, choices=[item[0] for item in addon.properties.SETTING_ITEMS],
+                           help=option["doc"])
+    else:
+        group.add_argument(flag, type=float if option["type"] == "float" else int,
+                           help=option["doc"])
+
+
+def parse_args(argv, addon):
     p = argparse.ArgumentParser(
         prog="blender -b FILE.blend -P blender_addon/cli.py --",
         description="Render post-corrected frames (or correct two seed files) with sspc.")
@@ -85,18 +99,12 @@ def parse_args(argv):
     p.add_argument("--keep-seeds", action="store_true",
                    help="keep the two seed renders beside each output")
     g = p.add_argument_group("correction (default: the scene's add-on settings)")
-    g.add_argument("--preset", choices=("fast", "balanced", "paper", "auto"))
-    g.add_argument("--epochs", type=int)
-    g.add_argument("--window", type=int)
-    g.add_argument("--setting", choices=("A", "B", "C", "D"))
-    g.add_argument("--time-budget", type=float, metavar="SECONDS",
-                   help="auto preset: seconds per frame for its search (0: no limit)")
+    g.add_argument("--preset", choices=list(addon.option_table.PRESETS))
+    for name in addon.properties.ENGINE_OPTIONS:  # the module's options, as the panel has them
+        add_option_argument(g, addon, name)
     g.add_argument("--visibility-pass", choices=("none", "AO"))
-    g.add_argument("--use-depth", action="store_true")
     g.add_argument("--replace-combined", action="store_true",
                    help="also write the result into <ViewLayer>.Combined")
-    g.add_argument("--threads", type=int, help="correction threads (0: all cores)")
-    g.add_argument("--seed", type=int, help="training seed (0: the module's default)")
     g.add_argument("--module-path", metavar="DIR",
                    help="folder holding the sspc Python package (e.g. <build>/python)")
     f = p.add_argument_group("existing seed files instead of rendering")
@@ -108,8 +116,14 @@ def parse_args(argv):
     files = (args.seed_a, args.seed_b, args.corrected)
     if any(files) and not all(files):
         p.error("--seed-a, --seed-b and -o go together")
-    if args.time_budget is not None and not args.time_budget >= 0:
-        p.error("--time-budget %s: must be 0 or more seconds" % args.time_budget)
+    for name in addon.properties.ENGINE_OPTIONS:
+        option, value = addon.option_table.OPTIONS[name], getattr(args, name)
+        if value is None or isinstance(value, (bool, str)):
+            continue
+        low, high = option["min"], option["max"]
+        if (low is not None and value < low) or (high is not None and value > high):
+            p.error("--%s %s: must be in [%s, %s]" % (name.replace("_", "-"), value, low,
+                                                      "inf" if high is None else high))
     if all(files) and args.frames:
         p.error("--frames renders; it does not go with --seed-a/--seed-b")
     if args.frames:
@@ -122,27 +136,23 @@ def parse_args(argv):
     return args
 
 
-def apply_settings(settings, args):
+def apply_settings(settings, args, addon):
     if args.preset:
         settings.preset = args.preset.upper()
-    if args.epochs is not None or args.window is not None or args.setting:
-        eff = settings.effective()
+    tuning = addon.properties.TUNING_OPTIONS
+    if any(getattr(args, name) is not None for name in tuning):
+        effective = settings.effective()
         settings.use_custom = True
-        settings.epochs = eff["epochs"] if args.epochs is None else args.epochs
-        settings.window = eff["window"] if args.window is None else args.window
-        settings.setting = args.setting or eff["setting"]
-    if args.time_budget is not None:
-        settings.time_budget = args.time_budget
+        for name in tuning:
+            value = getattr(args, name)
+            setattr(settings, name, effective[name] if value is None else value)
+    for name in addon.properties.ENGINE_OPTIONS:
+        if name not in tuning and getattr(args, name) is not None:
+            setattr(settings, name, getattr(args, name))
     if args.visibility_pass:
         settings.visibility_pass = "AO" if args.visibility_pass == "AO" else "NONE"
-    if args.use_depth:
-        settings.use_depth = True
     if args.replace_combined:
         settings.output_mode = "REPLACE_COMBINED"
-    if args.threads is not None:
-        settings.threads = args.threads
-    if args.seed is not None:
-        settings.training_seed = args.seed
     if args.output:
         settings.output_path = args.output
     if args.overwrite:
@@ -153,8 +163,8 @@ def apply_settings(settings, args):
 
 
 def main(argv):
-    args = parse_args(argv)
     addon = load_addon()
+    args = parse_args(argv, addon)
     if args.module_path:
         addon.backend.add_folder(args.module_path)
         addon.backend.forget()
@@ -171,7 +181,7 @@ def main(argv):
     else:
         view_layer = (bpy.context.view_layer if bpy.context.scene == scene
                       else scene.view_layers[0])
-    apply_settings(scene.sspc, args)
+    apply_settings(scene.sspc, args, addon)
     try:
         if args.seed_a:
             run = addon.runner.FilesRun(scene, args.seed_a, args.seed_b, args.corrected,
@@ -181,7 +191,7 @@ def main(argv):
             run = addon.runner.FramesRun(scene, view_layer, frames,
                                          overwrite=scene.sspc.overwrite)
         summary = run.run_to_end()
-    except (addon.pipeline.SSPCError, addon.backend.ModuleMissing) as e:
+    except (addon.errors.SSPCError, addon.backend.ModuleMissing) as e:
         print("sspc: error: %s" % e, file=sys.stderr, flush=True)
         return 1
     except KeyboardInterrupt:

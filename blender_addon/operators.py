@@ -13,7 +13,7 @@ import bpy
 from bpy.props import BoolProperty, IntProperty, StringProperty
 
 from . import backend, runner, ui
-from .pipeline import SSPCError
+from .errors import SSPCError
 
 _USER_ERRORS = (SSPCError, backend.ModuleMissing)
 
@@ -161,9 +161,8 @@ class SSPC_OT_render_animation(_SSPCOperator, bpy.types.Operator):
                                         "panel's setting)")
 
     def make_run(self, context):
-        from . import pipeline
         scene = context.scene
-        frames = pipeline.frame_list(scene, self.frame_start, self.frame_end)
+        frames = runner.frame_list(scene, self.frame_start, self.frame_end)
         overwrite = self.overwrite if self.properties.is_property_set("overwrite") else None
         return runner.FramesRun(scene, context.view_layer, frames, overwrite=overwrite)
 

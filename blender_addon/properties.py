@@ -4,31 +4,10 @@ import bpy
 from bpy.props import (BoolProperty, EnumProperty, FloatProperty, IntProperty,
                        PointerProperty, StringProperty)
 
-from . import backend
+from . import backend, option_table
 
-# What each preset sets (the module's presets; shown when "Override Preset" is off).
-PRESET_VALUES = {
-    "FAST": {"epochs": 5, "window": 11, "setting": "D"},
-    "BALANCED": {"epochs": 20, "window": 13, "setting": "D"},
-    "PAPER": {"epochs": 20, "window": 19, "setting": "D"},
-    "AUTO": {"epochs": 20, "window": 13, "setting": "D"},
-}
-
-PRESET_ITEMS = (
-    ("FAST", "Fast",
-     "5 epochs, 11x11 window, 4 hidden layers, a quarter of the patches: a quick "
-     "correction in roughly a tenth of Paper's time"),
-    ("BALANCED", "Balanced",
-     "20 epochs, 13x13 window, a quarter of the patches: near Paper's accuracy in "
-     "roughly a quarter of its time"),
-    ("PAPER", "Paper",
-     "Every official default (20 epochs, 19x19 window, 8x16 network): the best result, "
-     "the slowest"),
-    ("AUTO", "Auto",
-     "Per frame, tries windows, network sizes and features, keeps the one with the "
-     "lowest reference-free held-out error estimate and refits it on the whole frame; "
-     "blends back to the denoised image wherever the correction is estimated worse"),
-)
+PRESET_ITEMS = tuple((name.upper(), name.title(), preset["description"])
+                     for name, preset in option_table.PRESETS.items())
 
 SETTING_ITEMS = (
     ("A", "A", "Eq. 1 (denoised-difference form) without cross-bilateral weights: only the "
@@ -46,6 +25,55 @@ def _odd_window(self, context):
         self.window += 1
 
 
+def _start_from_preset(self, context):
+    """Override Preset starts from the chosen preset's values."""
+    if self.use_custom:
+        for name, value in preset_values(self.preset).items():
+            setattr(self, name, value)
+
+
+# The module's options the panel sets, with the panel's label and extras; type, range, default
+# (the paper's) and tooltip come from the module's option table (option_table.py), and each
+# property has the option's name. TUNING_OPTIONS go to the module only with Override Preset.
+ENGINE_OPTIONS = {
+    "epochs": dict(name="Epochs", soft_max=50),
+    "window": dict(name="Window", update=_odd_window),
+    "setting": dict(name="Combination"),
+    "time_budget": dict(name="Time Budget", soft_max=600.0, unit="TIME_ABSOLUTE"),
+    "use_depth": dict(name="Use Depth"),
+    "seed": dict(name="Training Seed"),
+    "threads": dict(name="Threads", soft_max=64),
+}
+TUNING_OPTIONS = ("epochs", "window", "setting")
+
+
+def preset_values(preset):
+    """The TUNING_OPTIONS of the add-on's preset item `preset` ("FAST", ...)."""
+    values = option_table.PRESETS[preset.lower()]["values"]
+    return {name: values[name] for name in TUNING_OPTIONS}
+
+
+def option_property(option_name, **extra):
+    """The Blender property of module option `option_name`, as the option table describes it
+    (`extra`: the panel's label and the like)."""
+    option = option_table.OPTIONS[option_name]
+    default = option_table.PRESETS["paper"]["values"][option_name]
+    doc = option["doc"][0].upper() + option["doc"][1:]
+    if option["type"] == "bool":
+        return BoolProperty(default=default, description=doc, **extra)
+    if option["type"] == "setting":
+        return EnumProperty(items=SETTING_ITEMS, default=default, description=doc, **extra)
+    bounds = {"min": 0} if option["type"] == "seed" else {}
+    if option["min"] is not None:
+        bounds["min"] = option["min"]
+    if option["max"] is not None:
+        bounds["max"] = option["max"]
+    if option["type"] == "float":
+        return FloatProperty(default=default, description=doc, **bounds, **extra)
+    bounds.setdefault("max", 2**31 - 1)  # Blender's IntProperty is 32-bit
+    return IntProperty(default=default, description=doc, **bounds, **extra)
+
+
 class SSPC_PG_settings(bpy.types.PropertyGroup):
     """Settings of the post-correction (scene.sspc)."""
 
@@ -60,24 +88,10 @@ class SSPC_PG_settings(bpy.types.PropertyGroup):
         name="Preset", items=PRESET_ITEMS, default="BALANCED",
         description="Starting options of the correction; the options below override it")
     use_custom: BoolProperty(
-        name="Override Preset",
-        description="Use the epochs, window and combination below instead of the preset's",
+        name="Override Preset", update=_start_from_preset,
+        description="Set the epochs, window and combination below instead of the preset's "
+                    "(they start from the preset's)",
         default=False)
-    epochs: IntProperty(
-        name="Epochs", default=10, min=0, soft_max=50, max=1000,
-        description="Passes over the frame's training patches; the correction time grows "
-                    "linearly with it")
-    window: IntProperty(
-        name="Window", default=15, min=1, max=63, update=_odd_window,
-        description="Side of the combination window in pixels (odd); the time grows with "
-                    "its square")
-    setting: EnumProperty(
-        name="Combination", items=SETTING_ITEMS, default="D",
-        description="Which combination function the network drives")
-    time_budget: FloatProperty(
-        name="Time Budget", default=0.0, min=0.0, soft_max=600.0, unit="TIME_ABSOLUTE",
-        description="Auto preset only: seconds per frame the search over models may take; "
-                    "candidates that would not fit are skipped (0: no limit)")
     visibility_pass: EnumProperty(
         name="Visibility",
         items=(("NONE", "None", "No visibility feature (fastest)"),
@@ -86,17 +100,6 @@ class SSPC_PG_settings(bpy.types.PropertyGroup):
                 "correction time, often better shadows")),
         default="NONE",
         description="A visibility pass used as an extra feature")
-    use_depth: BoolProperty(
-        name="Use Depth", default=False,
-        description="Feed Denoising Depth to the network as well (slightly slower)")
-    training_seed: IntProperty(
-        name="Training Seed", default=0, min=0,
-        description="Seed of the network initialisation and patch order (0: the module's "
-                    "default); the same inputs, seed and threads give the same result")
-    threads: IntProperty(
-        name="Threads", default=0, min=0, max=1024,
-        description="Correction threads (0: all cores)")
-
     output_mode: EnumProperty(
         name="Output",
         items=(("ADD_PASS", "Add SSPC Pass",
@@ -128,10 +131,14 @@ class SSPC_PG_settings(bpy.types.PropertyGroup):
                     "compositor (with a Viewer on its SSPC output) to composite it")
 
     def effective(self):
-        """The epochs, window and combination the correction will use."""
+        """The TUNING_OPTIONS the correction will use."""
         if self.use_custom:
-            return {"epochs": self.epochs, "window": self.window, "setting": self.setting}
-        return dict(PRESET_VALUES[self.preset])
+            return {name: getattr(self, name) for name in TUNING_OPTIONS}
+        return preset_values(self.preset)
+
+
+for _name, _extra in ENGINE_OPTIONS.items():
+    SSPC_PG_settings.__annotations__[_name] = option_property(_name, **_extra)
 
 
 def _module_path_changed(self, context):

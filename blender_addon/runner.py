@@ -1,5 +1,10 @@
 """A run of the add-on, frame by frame: step() does the next piece of work.
 
+One frame: pick the denoiser route (denoiser_route.py), compute the output path and a private
+folder beside it (output_paths.py), render the two seed halves into it (seed_render.py; every
+scene setting that is changed is restored afterwards), run the correction (jobs.py), then
+load the result (result_image.py) and clean up; run_summary.py records what was done.
+
 The operators drive a run from a modal timer in the UI (the correction runs in a worker
 thread, the scene is restored before it starts, so Blender stays usable), and to the end in
 one go in background mode, the command-line entry and scripts (progress printed).
@@ -8,10 +13,20 @@ one go in background mode, the command-line entry and scripts (progress printed)
 import collections
 import os
 
-from . import backend, jobs, pipeline
-from .pipeline import SSPCError
+from . import (backend, correction_options, denoiser_route, jobs, output_paths, result_image,
+               run_summary, seed_render)
+from .errors import SSPCError
 
 RUNNING, FINISHED = "RUNNING", "FINISHED"
+
+
+def frame_list(scene, frame_start=None, frame_end=None):
+    """The frames of a FramesRun over the scene's range (a negative bound: the scene's)."""
+    start = scene.frame_start if frame_start is None or frame_start < 0 else frame_start
+    end = scene.frame_end if frame_end is None or frame_end < 0 else frame_end
+    if end < start:
+        raise SSPCError("Empty frame range %d-%d" % (start, end))
+    return list(range(start, end + 1, max(1, scene.frame_step)))
 
 
 def _failure(what, error):
@@ -24,8 +39,8 @@ class _Run:
     def __init__(self, settings):
         self.settings = settings
         self.module = None  # subclasses check their inputs first, then load_module()
-        self.summary = pipeline.Summary()
-        pipeline.last_summary = self.summary
+        self.summary = run_summary.Summary()
+        run_summary.last_summary = self.summary
         self.job = None
         self.plan = None
         self.cancel_requested = False
@@ -109,9 +124,9 @@ class FramesRun(_Run):
         self.scene = scene
         self.view_layer = view_layer
         self.overwrite = self.settings.overwrite if overwrite is None else bool(overwrite)
-        self.route = pipeline.choose_route(scene, view_layer)
+        self.route = denoiser_route.choose_route(scene, view_layer)
         self.summary.route = self.route.text
-        self.options = pipeline.correction_options(self.settings, view_layer.name)
+        self.options = correction_options.correction_options(self.settings, view_layer.name)
         self.queue = collections.deque(frames)
         self.frames = list(frames)
         self.load_module()
@@ -131,15 +146,15 @@ class FramesRun(_Run):
             self._finish_frame()
         while self.queue and not self.cancel_requested:
             frame = self.queue.popleft()
-            output = pipeline.output_path(self.scene, self.settings, frame)
+            output = output_paths.output_path(self.scene, self.settings, frame)
             if os.path.exists(output) and not self.overwrite:
                 self.summary.skipped.append((frame, output))
                 self.log("frame %d: %s exists, skipped" % (frame, output))
                 continue
-            self.plan = pipeline.FramePlan(frame, output, self.route, self.view_layer.name)
+            self.plan = output_paths.FramePlan(frame, output, self.route, self.view_layer.name)
             try:
-                pipeline.render_seeds(self.scene, self.view_layer, self.settings, self.plan,
-                                      log=self.log)
+                seed_render.render_seeds(self.scene, self.view_layer, self.settings,
+                                         self.plan, log=self.log)
                 self._start_job(self.plan.seed_a, self.plan.seed_b, output, self.options,
                                 "frame %d" % frame, sync)
             except BaseException:
@@ -166,8 +181,8 @@ class FramesRun(_Run):
 
     def _complete(self):
         if self.summary.written:
-            pipeline.load_result(self.scene, self.settings, self.summary.written[-1][1],
-                                 self.view_layer.name)
+            result_image.load_result(self.scene, self.settings, self.summary.written[-1][1],
+                                     self.view_layer.name)
         self.log(self.summary.text())
 
 
@@ -187,7 +202,7 @@ class FilesRun(_Run):
             if not os.path.isfile(path):
                 raise SSPCError("%s: no such file %s" % (name, path))
         self.view_layer = view_layer or None
-        self.options = pipeline.correction_options(self.settings, self.view_layer)
+        self.options = correction_options.correction_options(self.settings, self.view_layer)
         self._started = False
         self.load_module()
 
@@ -197,8 +212,8 @@ class FilesRun(_Run):
                 return RUNNING
             if self._take_job(os.path.basename(self.output)):
                 self.summary.written.append((None, self.output))
-                pipeline.load_result(self.scene, self.settings, self.output,
-                                     self.view_layer or "")
+                result_image.load_result(self.scene, self.settings, self.output,
+                                         self.view_layer or "")
             self.log(self.summary.text())
             return FINISHED
         if self._started or self.cancel_requested:

@@ -2,7 +2,8 @@
 
 import bpy
 
-from . import backend, pipeline
+from . import backend, denoiser_route, output_paths, seed_render
+from .errors import SSPCError
 
 active_runs = []  # runs driven by a modal operator (the status bar shows them)
 
@@ -129,24 +130,24 @@ class SSPC_PT_post_correction(bpy.types.Panel):
         layout.separator()
         col = layout.column()
         col.prop(s, "threads")
-        col.prop(s, "training_seed")
+        col.prop(s, "seed")
 
         # What will happen: the denoiser route, the output file, the module.
         box = layout.box()
         box.use_property_split = False
         try:
-            route = pipeline.choose_route(scene, context.view_layer)
+            route = denoiser_route.choose_route(scene, context.view_layer)
             _wrapped(box, "Denoiser: " + route.text, icon="CHECKMARK")
             cycles = scene.cycles
             box.label(text="Two renders: %d samples each, seeds %d and %d"
-                      % (pipeline.half_samples(scene), cycles.seed, cycles.seed + 1),
+                      % (seed_render.half_samples(scene), cycles.seed, cycles.seed + 1),
                       icon="BLANK1")
-        except pipeline.SSPCError as e:
+        except SSPCError as e:
             _wrapped(box, str(e), icon="ERROR")
         try:
-            box.label(text="Output: " + pipeline.output_path(scene, s, scene.frame_current),
-                      icon="FILE_IMAGE")
-        except pipeline.SSPCError as e:
+            output = output_paths.output_path(scene, s, scene.frame_current)
+            box.label(text="Output: " + output, icon="FILE_IMAGE")
+        except SSPCError as e:
             _wrapped(box, str(e), icon="ERROR")
         ok, text = backend.describe()
         _wrapped(box, ("Module: " if ok else "") + text, icon="CHECKMARK" if ok else "ERROR")

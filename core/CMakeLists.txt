@@ -1,5 +1,6 @@
 add_library(sspc_core
     src/adam.cpp
+    src/buffer_kind.cpp
     src/combination.cpp
     src/correct.cpp
     src/error_estimate.cpp
@@ -7,9 +8,11 @@ add_library(sspc_core
     src/metrics.cpp
     src/model_selection.cpp
     src/model_training.cpp
+    src/option_table.cpp
     src/options.cpp
     src/parameter_network.cpp
     src/patch_grid.cpp
+    src/record.cpp
     src/report.cpp
 )
 add_library(sspc::core ALIAS sspc_core)

@@ -489,10 +489,10 @@ def main():
         "split": "example",
         "description": DESCRIPTION,
         "generator": "examples/render_example.py",
-        "command": "blender -b --factory-startup --python "
-                   "examples/render_example.py -- --out %s --size %d "
-                   "--spp %d --ref-spp %d"
-                   % (args.out, args.size, args.spp, args.ref_spp),
+        "command": ("blender -b --factory-startup --python "
+                    "examples/render_example.py -- --out %s --size %d "
+                    "--spp %d --ref-spp %d"
+                    % (args.out, args.size, args.spp, args.ref_spp)),
         "resolution": [args.size, args.size],
         "blender_version": bpy.app.version_string,
         "render_settings": settings_dict(scene, args),

@@ -46,34 +46,36 @@ target_include_directories(sspc_oiio PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SO
 target_link_libraries(sspc_oiio PUBLIC sspc::core OpenImageIO::OpenImageIO)
 target_compile_options(sspc_oiio PRIVATE -Wall -Wextra)
 
-# The command's logic as a library, so that the Python module's sspc.correct_files() runs the
-# very same file route (pass rules, atomic write, output) as the `sspc` command.
+# The file route as a library (file_route/), so that the Python module's sspc.correct_files()
+# runs the very same request (pass rules, atomic write, output) as the `sspc` command.
 add_library(sspc_command STATIC
-    tools/atomic_output_file.cpp
-    tools/checked_output_proxy.cpp
-    tools/command_line.cpp
-    tools/corrected_output.cpp
-    tools/frame_inputs.cpp
-    tools/interrupt_guard.cpp
-    tools/json_text.cpp
-    tools/native_image.cpp
-    tools/progress_bar.cpp
-    tools/reference_metrics.cpp
-    tools/run_report.cpp
-    tools/sspc_command.cpp
+    file_route/atomic_output_file.cpp
+    file_route/checked_output_proxy.cpp
+    file_route/command_line.cpp
+    file_route/corrected_output.cpp
+    file_route/file_request.cpp
+    file_route/frame_inputs.cpp
+    file_route/interrupt_guard.cpp
+    file_route/native_image.cpp
+    file_route/preview_image.cpp
+    file_route/progress_bar.cpp
+    file_route/reference_metrics.cpp
+    file_route/run_report.cpp
+    file_route/sspc_command.cpp
 )
 add_library(sspc::command ALIAS sspc_command)
-target_include_directories(sspc_command PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/tools>)
+target_include_directories(sspc_command PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/file_route>)
 target_link_libraries(sspc_command PUBLIC sspc::oiio)
 target_compile_options(sspc_command PRIVATE -Wall -Wextra)
 
-add_executable(sspc_cli tools/sspc_main.cpp)
+add_executable(sspc_cli file_route/sspc_main.cpp)
 if(OpenColorIO_FOUND)
-    target_sources(sspc_command PRIVATE tools/color_management.cpp tools/preview_image.cpp)
-    target_compile_definitions(sspc_command PRIVATE SSPC_HAVE_OCIO=1)
+    target_sources(sspc_command PRIVATE file_route/color_management.cpp
+                                        file_route/request_colour.cpp)
     target_link_libraries(sspc_command PRIVATE OpenColorIO::OpenColorIO)
     set_target_properties(sspc_cli PROPERTIES SSPC_HAVE_OCIO ON)  # read by the tests
 else()
+    target_sources(sspc_command PRIVATE file_route/request_colour_none.cpp)
     message(STATUS "OpenColorIO not found: sspc is built without --colorspace and --preview")
 endif()
 target_link_libraries(sspc_cli PRIVATE sspc::command)

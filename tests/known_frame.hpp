@@ -67,10 +67,12 @@ struct KnownFrame {
     }
     Inputs inputs() const {
         Inputs in;
-        in.noisy_a = view(noisy[0]), in.noisy_b = view(noisy[1]);
-        in.denoised_a = view(denoised[0]), in.denoised_b = view(denoised[1]);
-        in.albedo_a = in.albedo_b = view(albedo);
-        in.normal_a = in.normal_b = view(normal);
+        for (Half h : kBothHalves) {
+            in.view(h, BufferKind::Noisy) = view(noisy[size_t(h)]);
+            in.view(h, BufferKind::Denoised) = view(denoised[size_t(h)]);
+            in.view(h, BufferKind::Albedo) = view(albedo);
+            in.view(h, BufferKind::Normal) = view(normal);
+        }
         return in;
     }
     /// relMSE of an interleaved RGB image against the truth (the library's definition).
@@ -94,8 +96,10 @@ struct Halves {
     explicit Halves(const KnownFrame& f) {
         const Inputs in = f.inputs();
         const Region domain{0, 0, f.width, f.height};
-        a = HalfFrame(in.noisy_a, in.denoised_a, {}, {}, {}, {}, domain);
-        b = HalfFrame(in.noisy_b, in.denoised_b, {}, {}, {}, {}, domain);
+        a = HalfFrame({in.view(Half::A, BufferKind::Noisy), in.view(Half::A, BufferKind::Denoised)},
+                      domain);
+        b = HalfFrame({in.view(Half::B, BufferKind::Noisy), in.view(Half::B, BufferKind::Denoised)},
+                      domain);
         relative = relative_weights(a, b);
     }
 };

@@ -47,8 +47,9 @@ struct RandomFrame {
     }
 
     HalfFrame half(const Region& domain) const {
-        return HalfFrame(view(noisy, 3), view(denoised, 3), albedo_view(), normal_view(),
-                         visibility_view(), ImageView{}, domain);
+        return HalfFrame(
+            {view(noisy, 3), view(denoised, 3), albedo_view(), normal_view(), visibility_view()},
+            domain);
     }
 
     template <class T>

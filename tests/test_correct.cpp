@@ -22,11 +22,16 @@ struct Frame {
 
     Frame(int w, int h, Features f = {true, true, true, false})
         : a(w, h, f, 1), b(w, h, f, 2), out(3 * size_t(w) * h, kSentinel) {
-        inputs.noisy_a = a.view(a.noisy, 3), inputs.noisy_b = b.view(b.noisy, 3);
-        inputs.denoised_a = a.view(a.denoised, 3), inputs.denoised_b = b.view(b.denoised, 3);
-        inputs.albedo_a = a.albedo_view(), inputs.albedo_b = b.albedo_view();
-        inputs.normal_a = a.normal_view(), inputs.normal_b = b.normal_view();
-        inputs.visibility_a = a.visibility_view(), inputs.visibility_b = b.visibility_view();
+        inputs.view(Half::A, BufferKind::Noisy) = a.view(a.noisy, 3);
+        inputs.view(Half::B, BufferKind::Noisy) = b.view(b.noisy, 3);
+        inputs.view(Half::A, BufferKind::Denoised) = a.view(a.denoised, 3);
+        inputs.view(Half::B, BufferKind::Denoised) = b.view(b.denoised, 3);
+        inputs.view(Half::A, BufferKind::Albedo) = a.albedo_view();
+        inputs.view(Half::B, BufferKind::Albedo) = b.albedo_view();
+        inputs.view(Half::A, BufferKind::Normal) = a.normal_view();
+        inputs.view(Half::B, BufferKind::Normal) = b.normal_view();
+        inputs.view(Half::A, BufferKind::Visibility) = a.visibility_view();
+        inputs.view(Half::B, BufferKind::Visibility) = b.visibility_view();
     }
     MutableImageView dst() {
         return MutableImageView::interleaved(out.data(), a.width, a.height, 3);
@@ -53,7 +58,7 @@ Options quick_options() {
 
 TEST(CorrectArguments, MissingNoisyImageIsNamed) {
     Frame f(20, 20);
-    f.inputs.noisy_b = {};
+    f.inputs.view(Half::B, BufferKind::Noisy) = {};
     const Status s = correct(f.dst(), f.inputs, quick_options());
     EXPECT_EQ(s.code, Status::Code::InvalidArgument);
     EXPECT_NE(s.message.find("noisy_b"), std::string::npos) << s.message;
@@ -63,7 +68,7 @@ TEST(CorrectArguments, MissingNoisyImageIsNamed) {
 TEST(CorrectArguments, MismatchedSizeNamesBothImages) {
     Frame f(20, 20);
     RandomFrame other(20, 19, {}, 3);
-    f.inputs.denoised_a = other.view(other.denoised, 3);
+    f.inputs.view(Half::A, BufferKind::Denoised) = other.view(other.denoised, 3);
     const Status s = correct(f.dst(), f.inputs, quick_options());
     EXPECT_EQ(s.code, Status::Code::InvalidArgument);
     EXPECT_NE(s.message.find("denoised_a is 20x19 but noisy_a is 20x20"), std::string::npos)
@@ -73,7 +78,7 @@ TEST(CorrectArguments, MismatchedSizeNamesBothImages) {
 
 TEST(CorrectArguments, FeatureGivenForOneHalfOnlyIsRejected) {
     Frame f(20, 20);
-    f.inputs.normal_b = {};
+    f.inputs.view(Half::B, BufferKind::Normal) = {};
     const Status s = correct(f.dst(), f.inputs, quick_options());
     EXPECT_EQ(s.code, Status::Code::InvalidArgument);
     EXPECT_NE(s.message.find("normal_a is given but normal_b is not"), std::string::npos)
@@ -83,11 +88,11 @@ TEST(CorrectArguments, FeatureGivenForOneHalfOnlyIsRejected) {
 TEST(CorrectArguments, EmptyImageAndTooFewChannelsAreRejected) {
     Frame f(20, 20);
     Inputs in = f.inputs;
-    in.noisy_a.width = 0;
+    in.view(Half::A, BufferKind::Noisy).width = 0;
     EXPECT_NE(correct(f.dst(), in, quick_options()).message.find("noisy_a is empty"),
               std::string::npos);
     in = f.inputs;
-    in.albedo_a.channels = 2;
+    in.view(Half::A, BufferKind::Albedo).channels = 2;
     EXPECT_NE(correct(f.dst(), in, quick_options()).message.find("albedo_a needs at least 3"),
               std::string::npos);
     EXPECT_TRUE(f.untouched());
@@ -241,7 +246,8 @@ TEST(CorrectInputs, StridedPlanarViewsGiveTheSameResultAsInterleaved) {
             for (int x = 0; x < w; ++x)
                 planar[size_t(c) * (w + pad) * h + size_t(y) * (w + pad) + x] =
                     f.a.noisy[(size_t(y) * w + x) * 3 + c];
-    f.inputs.noisy_a = ImageView{planar.data(), w, h, 3, 1, w + pad, std::ptrdiff_t(w + pad) * h};
+    f.inputs.view(Half::A, BufferKind::Noisy) =
+        ImageView{planar.data(), w, h, 3, 1, w + pad, std::ptrdiff_t(w + pad) * h};
     ASSERT_TRUE(correct(f.dst(), f.inputs, o));
     EXPECT_EQ(interleaved, f.out);
 }

@@ -87,7 +87,9 @@ TEST(HeldOut, WithoutItTheEstimateIsFlaggedInSample) {
     ASSERT_TRUE(r.status) << r.status.message;
     EXPECT_TRUE(r.report.estimates.valid);
     EXPECT_FALSE(r.report.estimates.held_out);
-    EXPECT_NE(r.report.to_json().find("\"held_out\": false}"), std::string::npos);
+    const Record report = r.report.to_record();
+    ASSERT_NE(report.find("estimates"), nullptr);
+    EXPECT_EQ(*report.find("estimates")->find("held_out"), Record(false));
 }
 
 TEST(HeldOut, AFrameOfOneTileFallsBackToInSampleTraining) {

@@ -5,13 +5,15 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "array_views.hpp"
 #include "bindings.hpp"
 #include "errors.hpp"
 #include "options_binding.hpp"
 #include "progress_bridge.hpp"
-#include "report_dict.hpp"
+#include "record_python.hpp"
 #include "sspc/sspc.hpp"
 
 namespace py = pybind11;
@@ -61,42 +63,85 @@ sizes and option values (the core's message, naming the argument), sspc.Cancelle
 RuntimeError for internal failures (e.g. out of memory).
 )doc";
 
-constexpr int kBuffers = 12;
-constexpr std::array<const char*, kBuffers> kNames = {
-    "noisy_a",  "noisy_b",  "denoised_a",   "denoised_b",   "albedo_a", "albedo_b",
-    "normal_a", "normal_b", "visibility_a", "visibility_b", "depth_a",  "depth_b"};
-
-ImageKind kind_of(int buffer) { return buffer < 8 ? ImageKind::Colour : ImageKind::Scalar; }
-
-sspc::ImageView* slot(sspc::Inputs& in, int buffer) {
-    sspc::ImageView* const slots[kBuffers] = {
-        &in.noisy_a,  &in.noisy_b,  &in.denoised_a,   &in.denoised_b,   &in.albedo_a, &in.albedo_b,
-        &in.normal_a, &in.normal_b, &in.visibility_a, &in.visibility_b, &in.depth_a,  &in.depth_b};
-    return slots[buffer];
+// The buffers correct() takes positionally: the required kinds, each for A then B.
+std::vector<std::pair<Half, BufferKind>> positional_buffers() {
+    std::vector<std::pair<Half, BufferKind>> names;
+    for (BufferKind k : kAllBufferKinds)
+        if (buffer_kind_required(k))
+            for (Half h : kBothHalves) names.emplace_back(h, k);
+    return names;
 }
 
-py::tuple correct(const std::array<py::object, kBuffers>& images, const std::string& preset,
-                  const py::object& options_obj, const py::object& progress, bool halves,
-                  const py::kwargs& overrides) {
-    const sspc::Options options = options_from(options_obj, preset, overrides);
+// The image argument of buffer (h, k): positional or keyword; None when not given.
+py::object image_argument(const py::args& args, py::dict& kwargs, size_t position, Half h,
+                          BufferKind k) {
+    const std::string name = buffer_name(h, k);
+    const bool required = buffer_kind_required(k);
+    if (required && position < args.size()) {
+        if (kwargs.contains(name.c_str()))
+            throw py::type_error("correct() got two values for " + name);
+        return args[position];
+    }
+    if (!kwargs.contains(name.c_str())) {
+        if (required) throw py::type_error(name + " is required (got None)");
+        return py::none();
+    }
+    return kwargs.attr("pop")(name);
+}
 
-    std::array<std::optional<InputImage>, kBuffers> inputs;
+// A keyword argument of correct() that is not an option, removed from `kwargs`.
+py::object take(py::dict& kwargs, const char* name, py::object fallback) {
+    return kwargs.contains(name) ? kwargs.attr("pop")(name) : fallback;
+}
+
+py::tuple correct(const py::args& args, const py::kwargs& keywords) {
+    const size_t max_positional = positional_buffers().size();
+    if (args.size() > max_positional)
+        throw py::type_error("correct() takes at most " + std::to_string(max_positional) +
+                             " positional arguments (the noisy and denoised images)");
+    py::dict kwargs = keywords.attr("copy")();
+    std::array<std::array<py::object, kBufferKinds>, 2> images;
+    size_t position = 0;
+    for (BufferKind k : kAllBufferKinds)
+        for (Half h : kBothHalves) {
+            images[size_t(h)][size_t(k)] = image_argument(args, kwargs, position, h, k);
+            if (buffer_kind_required(k)) ++position;
+        }
+    const py::object preset = take(kwargs, "preset", py::str("paper"));
+    const py::object options_obj = take(kwargs, "options", py::none());
+    const py::object progress = take(kwargs, "progress", py::none());
+    const py::object halves_obj = take(kwargs, "halves", py::bool_(false));
+    if (!PyUnicode_Check(preset.ptr()))
+        throw py::type_error("preset must be a str (got " +
+                             std::string(py::str(py::type::handle_of(preset).attr("__name__"))) +
+                             ")");
+    if (!PyBool_Check(halves_obj.ptr())) throw py::type_error("halves must be True or False");
+    const bool halves = halves_obj.ptr() == Py_True;
+    const sspc::Options options = options_from(options_obj, py::str(preset), kwargs);
+
+    std::array<std::array<std::optional<InputImage>, kBufferKinds>, 2> inputs;
     sspc::Inputs in;
     py::list converted;
-    for (int i = 0; i < kBuffers; ++i) {
-        if (i >= 4 && images[size_t(i)].is_none()) continue;
-        inputs[size_t(i)].emplace(images[size_t(i)], kNames[size_t(i)], kind_of(i));
-        *slot(in, i) = inputs[size_t(i)]->view();
-        if (inputs[size_t(i)]->converted()) converted.append(kNames[size_t(i)]);
-    }
+    for (BufferKind k : kAllBufferKinds)
+        for (Half h : kBothHalves) {
+            const py::object& image = images[size_t(h)][size_t(k)];
+            if (image.is_none() && !buffer_kind_required(k)) continue;
+            const std::string name = buffer_name(h, k);
+            std::optional<InputImage>& input = inputs[size_t(h)][size_t(k)];
+            input.emplace(image, name,
+                          buffer_kind_channels(k) == 3 ? ImageKind::Colour : ImageKind::Scalar);
+            in.view(h, k) = input->view();
+            if (input->converted()) converted.append(name);
+        }
+    const sspc::ImageView& noisy_a = in.view(Half::A, BufferKind::Noisy);
 
     sspc::MutableImageView dst;
-    py::array_t<float> image = new_rgb_image(in.noisy_a.height, in.noisy_a.width, dst);
+    py::array_t<float> image = new_rgb_image(noisy_a.height, noisy_a.width, dst);
     sspc::ExtraOutputs extra;
     py::object half_a = py::none(), half_b = py::none();
     if (halves) {
-        half_a = new_rgb_image(in.noisy_a.height, in.noisy_a.width, extra.corrected_a);
-        half_b = new_rgb_image(in.noisy_a.height, in.noisy_a.width, extra.corrected_b);
+        half_a = new_rgb_image(noisy_a.height, noisy_a.width, extra.corrected_a);
+        half_b = new_rgb_image(noisy_a.height, noisy_a.width, extra.corrected_b);
     }
     ProgressBridge bridge(progress);
     const sspc::ProgressFn hook = bridge.hook();
@@ -118,7 +163,7 @@ py::tuple correct(const std::array<py::object, kBuffers>& images, const std::str
         case sspc::Status::Code::Internal:
             throw std::runtime_error(status.message);
     }
-    py::dict report_object = report_dict(report.to_json());
+    py::dict report_object = to_python(report.to_record());
     report_object["converted_inputs"] = converted;
     if (halves) return py::make_tuple(image, report_object, py::make_tuple(half_a, half_b));
     return py::make_tuple(image, report_object);
@@ -127,24 +172,24 @@ py::tuple correct(const std::array<py::object, kBuffers>& images, const std::str
 }  // namespace
 
 void register_correct(py::module_& m) {
+    m.def("correct", &correct, kDoc);
     m.def(
-        "correct",
-        [](py::object noisy_a, py::object noisy_b, py::object denoised_a, py::object denoised_b,
-           py::object albedo_a, py::object albedo_b, py::object normal_a, py::object normal_b,
-           py::object visibility_a, py::object visibility_b, py::object depth_a, py::object depth_b,
-           const std::string& preset, py::object options, py::object progress, bool halves,
-           py::kwargs overrides) {
-            return correct({noisy_a, noisy_b, denoised_a, denoised_b, albedo_a, albedo_b, normal_a,
-                            normal_b, visibility_a, visibility_b, depth_a, depth_b},
-                           preset, options, progress, halves, overrides);
+        "buffer_kinds",
+        [] {
+            py::list kinds;
+            for (BufferKind k : kAllBufferKinds) {
+                py::dict kind;
+                kind["name"] = std::string(buffer_kind_name(k));
+                kind["required"] = buffer_kind_required(k);
+                kind["channels"] = buffer_kind_channels(k);
+                kinds.append(kind);
+            }
+            return kinds;
         },
-        py::arg("noisy_a"), py::arg("noisy_b"), py::arg("denoised_a"), py::arg("denoised_b"),
-        py::kw_only(), py::arg("albedo_a") = py::none(), py::arg("albedo_b") = py::none(),
-        py::arg("normal_a") = py::none(), py::arg("normal_b") = py::none(),
-        py::arg("visibility_a") = py::none(), py::arg("visibility_b") = py::none(),
-        py::arg("depth_a") = py::none(), py::arg("depth_b") = py::none(),
-        py::arg("preset") = "paper", py::arg("options") = py::none(),
-        py::arg("progress") = py::none(), py::arg("halves") = false, kDoc);
+        R"doc(buffer_kinds() -> list[dict]
+
+The kinds of image of one half, in order: {'name', 'required', 'channels'}. correct() takes
+each as <name>_a and <name>_b; correct_files() takes them as separate files.)doc");
 }
 
 }  // namespace sspc::python

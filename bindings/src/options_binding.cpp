@@ -2,6 +2,9 @@
 
 #include <pybind11/stl.h>
 
+#include <cctype>
+#include <cmath>
+
 #include <climits>
 #include <cstdint>
 #include <cstdio>
@@ -9,169 +12,72 @@
 #include <functional>
 #include <optional>
 
+#include "record_python.hpp"
+#include "sspc/option_table.hpp"
+
 namespace py = pybind11;
 
 namespace sspc::python {
 
 namespace {
 
-// One engine option: its name, what it means, and how Python reads and writes it.
-struct OptionField {
-    const char* name;
-    const char* doc;
-    std::function<py::object(const sspc::Options&)> get;
-    std::function<void(sspc::Options&, py::handle)> set;  // raises TypeError / ValueError
-};
-
 std::string type_name(py::handle value) {
     return py::str(py::type::handle_of(value).attr("__name__"));
 }
 
-// The shortest decimal that reads back as `v` in float precision, as a double: 0.01f is
-// shown as 0.01, not 0.009999999776482582.
-double shortest_double(float v) {
-    char text[32];
-    for (int digits = 1; digits <= 9; ++digits) {
-        std::snprintf(text, sizeof text, "%.*g", digits, double(v));
-        if (std::strtof(text, nullptr) == v) break;
+// A Python value as option `info`'s value; TypeError / ValueError naming the option.
+sspc::OptionValue option_value(const sspc::OptionInfo& info, py::handle v) {
+    const std::string name(info.name);
+    const bool is_int = PyLong_Check(v.ptr()) && !PyBool_Check(v.ptr());
+    switch (info.type) {
+        case sspc::OptionType::Bool:
+            if (!PyBool_Check(v.ptr()))
+                throw py::type_error(name + " must be True or False (got " + type_name(v) + ")");
+            return v.ptr() == Py_True;
+        case sspc::OptionType::Int: {
+            if (!is_int) throw py::type_error(name + " must be an int (got " + type_name(v) + ")");
+            int overflow = 0;
+            const long long n = PyLong_AsLongLongAndOverflow(v.ptr(), &overflow);
+            if (overflow != 0) throw py::value_error(name + " is out of range");
+            return n;
+        }
+        case sspc::OptionType::Seed: {
+            if (!is_int) throw py::type_error(name + " must be an int (got " + type_name(v) + ")");
+            const unsigned long long n = PyLong_AsUnsignedLongLong(v.ptr());
+            if (PyErr_Occurred()) {
+                PyErr_Clear();
+                throw py::value_error(name + " must be in [0, 2**64) (got " +
+                                      std::string(py::str(v)) + ")");
+            }
+            return std::uint64_t(n);
+        }
+        case sspc::OptionType::Real:
+            if (!is_int && !PyFloat_Check(v.ptr()))
+                throw py::type_error(name + " must be a float (got " + type_name(v) + ")");
+            return v.cast<double>();
+        case sspc::OptionType::Setting:
+            if (!PyUnicode_Check(v.ptr()))
+                throw py::type_error(name + " must be a str (got " + type_name(v) + ")");
+            return std::string(py::str(v));
     }
-    return std::strtod(text, nullptr);
+    throw py::type_error(name + " has an unknown type");
 }
 
-long long whole_number(const char* name, py::handle value) {
-    if (PyBool_Check(value.ptr()) || !PyLong_Check(value.ptr()))
-        throw py::type_error(std::string(name) + " must be an int (got " + type_name(value) + ")");
-    int overflow = 0;
-    const long long v = PyLong_AsLongLongAndOverflow(value.ptr(), &overflow);
-    if (overflow != 0) throw py::value_error(std::string(name) + " is out of range");
-    return v;
+void set(sspc::Options& o, const sspc::OptionInfo& info, py::handle v) {
+    if (std::string problem = sspc::set_option(o, info, option_value(info, v)); !problem.empty())
+        throw py::value_error(std::string(info.name) + " " + problem);
 }
 
-OptionField int_field(const char* name, const char* doc, int sspc::Options::*member) {
-    return {name, doc, [member](const sspc::Options& o) { return py::int_(o.*member); },
-            [name, member](sspc::Options& o, py::handle v) {
-                const long long n = whole_number(name, v);
-                if (n < INT_MIN || n > INT_MAX)
-                    throw py::value_error(std::string(name) + " is out of range (got " +
-                                          std::to_string(n) + ")");
-                o.*member = int(n);
-            }};
+py::object get(const sspc::Options& o, const sspc::OptionInfo& info) {
+    return std::visit([](const auto& v) { return to_python(sspc::Record(v)); },
+                      sspc::get_option(o, info));
 }
 
-OptionField bool_field(const char* name, const char* doc, bool sspc::Options::*member) {
-    return {name, doc, [member](const sspc::Options& o) { return py::bool_(o.*member); },
-            [name, member](sspc::Options& o, py::handle v) {
-                if (!PyBool_Check(v.ptr()))
-                    throw py::type_error(std::string(name) + " must be True or False (got " +
-                                         type_name(v) + ")");
-                o.*member = v.ptr() == Py_True;
-            }};
-}
-
-const std::vector<OptionField>& fields() {
-    static const std::vector<OptionField> kFields = {
-        {"setting",
-         "Combination function 'A'..'D' (D: the paper's Eq. 2 with cross-bilateral weights; "
-         "A: Eq. 1 without weights; B: Eq. 1 with weights; C: Eq. 2 without weights).",
-         [](const sspc::Options& o) {
-             return py::str(std::string(1, sspc::setting_name(o.setting)));
-         },
-         [](sspc::Options& o, py::handle v) {
-             if (!PyUnicode_Check(v.ptr()))
-                 throw py::type_error("setting must be a str (got " + type_name(v) + ")");
-             const std::string s = py::str(v);
-             const std::optional<sspc::Setting> parsed = sspc::parse_setting(s);
-             if (!parsed) throw py::value_error("setting must be A, B, C or D (got '" + s + "')");
-             o.setting = *parsed;
-         }},
-        int_field("window", "Combination window side (odd, 1..63).", &sspc::Options::window),
-        int_field("epochs", "Passes over the shuffled patch list (>= 0).", &sspc::Options::epochs),
-        int_field("patch_size", "Training patch side (8..1024).", &sspc::Options::patch_size),
-        int_field("patch_stride", "Training patch grid spacing (>= 1).",
-                  &sspc::Options::patch_stride),
-        int_field("batch_size", "Patches per Adam step (>= 1).", &sspc::Options::batch_size),
-        int_field("hidden_layers", "3x3 conv + ReLU layers before the output conv (0..64).",
-                  &sspc::Options::hidden_layers),
-        int_field("hidden_width",
-                  "Filters per hidden layer (1..256; multiples of 8 are fastest, 16: the paper).",
-                  &sspc::Options::hidden_width),
-        bool_field("warmup_step",
-                   "The official script's extra first Adam step on 16 random patches "
-                   "(the CLI's --no-warmup sets False).",
-                   &sspc::Options::warmup_step),
-        {"learning_rate_scale", "lr = scale * sqrt(mean((yA - yB)^2 / 4)) (0..1000).",
-         [](const sspc::Options& o) { return py::float_(shortest_double(o.learning_rate_scale)); },
-         [](sspc::Options& o, py::handle v) {
-             if (PyBool_Check(v.ptr()) || !(PyFloat_Check(v.ptr()) || PyLong_Check(v.ptr())))
-                 throw py::type_error("learning_rate_scale must be a float (got " + type_name(v) +
-                                      ")");
-             o.learning_rate_scale = float(v.cast<double>());
-         }},
-        {"seed", "Seed of the network initialisation and the patch shuffling (>= 0).",
-         [](const sspc::Options& o) { return py::int_(o.seed); },
-         [](sspc::Options& o, py::handle v) {
-             if (PyBool_Check(v.ptr()) || !PyLong_Check(v.ptr()))
-                 throw py::type_error("seed must be an int (got " + type_name(v) + ")");
-             const unsigned long long s = PyLong_AsUnsignedLongLong(v.ptr());
-             if (PyErr_Occurred()) {
-                 PyErr_Clear();
-                 throw py::value_error("seed must be in [0, 2**64) (got " +
-                                       std::string(py::str(v)) + ")");
-             }
-             o.seed = std::uint64_t(s);
-         }},
-        int_field("threads", "Worker threads (0: OpenMP's default, all cores).",
-                  &sspc::Options::threads),
-        bool_field("deterministic",
-                   "Make the output independent of the thread count (fixed-order reductions; "
-                   "costs some speed).",
-                   &sspc::Options::deterministic),
-        bool_field("use_albedo", "Use the albedo buffers when given (False: leave them out).",
-                   &sspc::Options::use_albedo),
-        bool_field("use_normal", "Use the normal buffers when given (False: leave them out).",
-                   &sspc::Options::use_normal),
-        bool_field("use_visibility",
-                   "Use the visibility buffers when given (False: leave them out).",
-                   &sspc::Options::use_visibility),
-        bool_field("use_depth", "Use the depth buffers when given (False: leave them out).",
-                   &sspc::Options::use_depth),
-        bool_field("held_out",
-                   "Train two networks on a checkerboard of patch_size tiles, each correcting "
-                   "the tiles it never trained on (unbiased error estimates).",
-                   &sspc::Options::held_out),
-        int_field("early_stopping_patience",
-                  "With held_out: stop after this many epochs without a lower held-out "
-                  "estimate (0: never).",
-                  &sspc::Options::early_stopping_patience),
-        bool_field("safety_net",
-                   "Blend each tile back towards the denoised image where that lowers the "
-                   "estimated error.",
-                   &sspc::Options::safety_net),
-        int_field("safety_tile", "Tile side of the safety net (1..1024).",
-                  &sspc::Options::safety_tile),
-        bool_field("auto_select",
-                   "Choose window, network size and features by the held-out estimate "
-                   "(the 'auto' preset).",
-                   &sspc::Options::auto_select),
-        bool_field("refit",
-                   "With auto_select: train the chosen model once more on every tile and output "
-                   "that (in-sample estimates); False keeps the held-out networks' output.",
-                   &sspc::Options::refit),
-        {"time_budget", "Seconds auto_select may spend (0: no limit).",
-         [](const sspc::Options& o) { return py::float_(o.time_budget); },
-         [](sspc::Options& o, py::handle v) {
-             if (PyBool_Check(v.ptr()) || !(PyFloat_Check(v.ptr()) || PyLong_Check(v.ptr())))
-                 throw py::type_error("time_budget must be a float (got " + type_name(v) + ")");
-             o.time_budget = v.cast<double>();
-         }},
-    };
-    return kFields;
-}
-
-const OptionField* find_field(const std::string& name) {
-    for (const OptionField& f : fields())
-        if (name == f.name) return &f;
-    return nullptr;
+// "Combination window side in pixels, odd." from the table's one-line doc.
+std::string sentence(std::string_view doc) {
+    std::string s(doc);
+    if (!s.empty()) s[0] = char(std::toupper(static_cast<unsigned char>(s[0])));
+    return s + ".";
 }
 
 std::string joined(const std::vector<std::string>& names, const char* separator) {
@@ -191,11 +97,11 @@ sspc::Options preset_options(const std::string& name) {
 void apply(sspc::Options& o, const py::dict& overrides) {
     for (auto [key, value] : overrides) {
         const std::string name = py::str(key);
-        const OptionField* f = find_field(name);
-        if (!f)
+        const sspc::OptionInfo* info = sspc::find_option(name);
+        if (!info)
             throw py::type_error("unknown option '" + name +
                                  "' (options: " + joined(option_names(), ", ") + ")");
-        f->set(o, value);
+        set(o, *info, value);
     }
 }
 
@@ -204,11 +110,24 @@ void check(const sspc::Options& o) {
         throw py::value_error("bad option: " + problem);
 }
 
-py::dict to_dict(const sspc::Options& o) {
-    py::dict d;
-    d["preset"] = o.preset;
-    for (const OptionField& f : fields()) d[f.name] = f.get(o);
-    return d;
+py::dict to_dict(const sspc::Options& o) { return to_python(sspc::options_record(o)); }
+
+py::list option_table() {
+    py::list rows;
+    for (const sspc::OptionInfo& info : sspc::option_table()) {
+        py::dict row;
+        row["name"] = std::string(info.name);
+        row["type"] = std::string(sspc::option_type_name(info.type));
+        const bool ranged =
+            info.type == sspc::OptionType::Int || info.type == sspc::OptionType::Real;
+        row["min"] = ranged ? py::object(py::float_(info.min)) : py::object(py::none());
+        row["max"] = ranged && std::isfinite(info.max) && info.max < INT_MAX
+                         ? py::object(py::float_(info.max))
+                         : py::object(py::none());
+        row["doc"] = std::string(info.doc);
+        rows.append(row);
+    }
+    return rows;
 }
 
 }  // namespace
@@ -216,13 +135,13 @@ py::dict to_dict(const sspc::Options& o) {
 const std::vector<std::string>& option_names() {
     static const std::vector<std::string> kNames = [] {
         std::vector<std::string> names;
-        for (const OptionField& f : fields()) names.push_back(f.name);
+        for (const sspc::OptionInfo& info : sspc::option_table()) names.emplace_back(info.name);
         return names;
     }();
     return kNames;
 }
 
-bool is_option_name(const std::string& name) { return find_field(name) != nullptr; }
+bool is_option_name(const std::string& name) { return sspc::find_option(name) != nullptr; }
 
 sspc::Options options_from(py::handle base, const std::string& preset, const py::dict& overrides) {
     sspc::Options o;
@@ -259,18 +178,19 @@ Attributes may be changed afterwards; correct() validates them again.
             "Options(preset=\"paper\", **overrides)\n\nOptions of preset `preset` with keyword "
             "overrides applied; TypeError for an unknown name or a wrong type, ValueError for an "
             "unknown preset or a bad value.");
-    for (const OptionField& f : fields())
+    for (const sspc::OptionInfo& info : sspc::option_table())
         cls.def_property(
-            f.name, [get = f.get](const sspc::Options& o) { return get(o); },
-            [set = f.set](sspc::Options& o, py::handle v) { set(o, v); }, f.doc);
+            std::string(info.name).c_str(),
+            [p = &info](const sspc::Options& o) { return get(o, *p); },
+            [p = &info](sspc::Options& o, py::handle v) { set(o, *p, v); },
+            sentence(info.doc).c_str());
     cls.def_property_readonly(
         "preset", [](const sspc::Options& o) { return o.preset; },
         "The preset these options started from (recorded in reports).");
     cls.def(
         "validate", [](const sspc::Options& o) { check(o); },
         "validate() -> None\n\nRaises ValueError naming the first bad option, e.g. 'bad option: "
-        "window must be odd "
-        "and >= 1 (got 4)'.");
+        "window must be odd (got 4)'.");
     cls.def("to_dict", &to_dict,
             "to_dict() -> dict\n\nThe options as a dict {'preset': ..., 'setting': ..., ...}; "
             "Options(**d) rebuilds them.");
@@ -317,6 +237,13 @@ Attributes may be changed afterwards; correct() validates them again.
 
 The presets, fastest first: {name: what it trades}, e.g.
 {'fast': '5 epochs, 11x11 window, 4 hidden layers, patch stride 128: ...', 'balanced': ..., 'paper': ...}.)doc");
+    m.def("option_table", &option_table,
+          R"doc(option_table() -> list[dict]
+
+Every option: {'name', 'type' ('bool', 'int', 'seed', 'float' or 'setting'), 'min', 'max'
+(None where unbounded or not a number), 'doc'}, in the order of Options' attributes. The
+command line spells each name with dashes; Options, correct() and correct_files() take it as
+it is.)doc");
     m.def("preset", &preset_options, py::arg("name"),
           "preset(name) -> Options\n\nThe Options of preset `name` (ValueError listing the presets "
           "for an unknown name).");

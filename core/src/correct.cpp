@@ -32,51 +32,41 @@ std::string size_text(const ImageView& v) {
     return std::to_string(v.width) + "x" + std::to_string(v.height);
 }
 
-// Every rule an input must follow, each failure naming the argument.
+// Every rule an input must follow, each failure naming the buffer (buffer_name()).
 Status check_inputs(const MutableImageView& dst, const Inputs& in) {
-    const ImageView& ref = in.noisy_a;
-    struct Named {
-        const char* name;
-        const ImageView* view;
-        int min_channels;
-    };
-    const Named colour[] = {{"noisy_a", &in.noisy_a, 3},
-                            {"noisy_b", &in.noisy_b, 3},
-                            {"denoised_a", &in.denoised_a, 3},
-                            {"denoised_b", &in.denoised_b, 3}};
-    const Named optional_pairs[][2] = {
-        {{"albedo_a", &in.albedo_a, 3}, {"albedo_b", &in.albedo_b, 3}},
-        {{"normal_a", &in.normal_a, 3}, {"normal_b", &in.normal_b, 3}},
-        {{"visibility_a", &in.visibility_a, 1}, {"visibility_b", &in.visibility_b, 1}},
-        {{"depth_a", &in.depth_a, 1}, {"depth_b", &in.depth_b, 1}}};
-
-    auto check = [&](const Named& n) -> Status {
-        const ImageView& v = *n.view;
+    const ImageView& ref = in.view(Half::A, BufferKind::Noisy);
+    auto check = [&](Half h, BufferKind k) -> Status {
+        const ImageView& v = in.view(h, k);
+        const std::string name = buffer_name(h, k);
         if (v.width <= 0 || v.height <= 0)
-            return Status::invalid(std::string(n.name) + " is empty (" + size_text(v) + ")");
+            return Status::invalid(name + " is empty (" + size_text(v) + ")");
         if (v.width != ref.width || v.height != ref.height)
-            return Status::invalid(std::string(n.name) + " is " + size_text(v) +
-                                   " but noisy_a is " + size_text(ref));
-        if (v.channels < n.min_channels)
-            return Status::invalid(std::string(n.name) + " needs at least " +
-                                   std::to_string(n.min_channels) + " channels (has " +
+            return Status::invalid(name + " is " + size_text(v) + " but noisy_a is " +
+                                   size_text(ref));
+        if (v.channels < buffer_kind_channels(k))
+            return Status::invalid(name + " needs at least " +
+                                   std::to_string(buffer_kind_channels(k)) + " channels (has " +
                                    std::to_string(v.channels) + ")");
         return Status::ok();
     };
-    for (const Named& n : colour) {
-        if (!n.view->present()) return Status::invalid(std::string(n.name) + " is missing");
-        if (Status s = check(n); !s) return s;
-    }
-    for (const auto& pair : optional_pairs) {
-        if (pair[0].view->present() != pair[1].view->present()) {
-            const Named& given = pair[0].view->present() ? pair[0] : pair[1];
-            const Named& missing = pair[0].view->present() ? pair[1] : pair[0];
-            return Status::invalid(std::string(given.name) + " is given but " + missing.name +
-                                   " is not: give both halves or neither");
+    // The required kinds first (so that a missing noisy_a is named before a size mismatch).
+    for (BufferKind k : kAllBufferKinds) {
+        if (!buffer_kind_required(k)) continue;
+        for (Half h : kBothHalves) {
+            if (!in.view(h, k).present()) return Status::invalid(buffer_name(h, k) + " is missing");
+            if (Status s = check(h, k); !s) return s;
         }
-        for (const Named& n : pair)
-            if (n.view->present())
-                if (Status s = check(n); !s) return s;
+    }
+    for (BufferKind k : kAllBufferKinds) {
+        if (buffer_kind_required(k)) continue;
+        const bool a = in.view(Half::A, k).present(), b = in.view(Half::B, k).present();
+        if (a != b)
+            return Status::invalid(buffer_name(a ? Half::A : Half::B, k) + " is given but " +
+                                   buffer_name(a ? Half::B : Half::A, k) +
+                                   " is not: give both halves or neither");
+        for (Half h : kBothHalves)
+            if (in.view(h, k).present())
+                if (Status s = check(h, k); !s) return s;
     }
     if (!dst.present()) return Status::invalid("dst is missing");
     if (dst.width != ref.width || dst.height != ref.height)
@@ -89,21 +79,28 @@ Status check_inputs(const MutableImageView& dst, const Inputs& in) {
 
 // Counts of the non-finite samples each half's load replaced, per source buffer.
 void count_non_finite(Report& report, const HalfFrame& a, const HalfFrame& b) {
-    static const char* const kPlaneNames[kPlaneCount] = {
-        "noisy",  "noisy",  "noisy",  "denoised", "denoised", "denoised",   "albedo",
-        "albedo", "albedo", "normal", "normal",   "normal",   "visibility", "depth"};
-    for (const HalfFrame* h : {&a, &b}) {
+    for (Half h : kBothHalves) {
+        const HalfFrame& half = h == Half::A ? a : b;
         for (int p = 0; p < kPlaneCount; ++p) {
             const Plane plane = Plane(p);
-            if (h->nan_count(plane) == 0 && h->inf_count(plane) == 0) continue;
-            const std::string name = std::string(kPlaneNames[p]) + (h == &a ? "_a" : "_b");
+            if (half.nan_count(plane) == 0 && half.inf_count(plane) == 0) continue;
+            const std::string name = buffer_name(h, plane_source(plane));
             auto it = std::find_if(report.non_finite.begin(), report.non_finite.end(),
                                    [&](const NonFiniteCount& c) { return c.buffer == name; });
             if (it == report.non_finite.end()) it = report.non_finite.insert(it, {name, 0, 0});
-            it->nan += h->nan_count(plane);
-            it->inf += h->inf_count(plane);
+            it->nan += half.nan_count(plane);
+            it->inf += half.inf_count(plane);
         }
     }
+}
+
+// The views of half `h` that the model reads: features the options leave out are not even
+// copied.
+std::array<ImageView, kBufferKinds> used_views(const Inputs& in, Half h, const Options& o) {
+    std::array<ImageView, kBufferKinds> views = in.views[size_t(h)];
+    for (BufferKind k : kAllBufferKinds)
+        if (!uses(o, k)) views[size_t(k)] = ImageView{};
+    return views;
 }
 
 // A half-difference |y_A - y_B| / 2 counts at most this much in the learning rate: one
@@ -153,21 +150,17 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
            const ProgressFn& progress, const ExtraOutputs& extra) {
     const auto start = Clock::now();
     StageTimer timer(report.timings);
-    const int width = in.noisy_a.width, height = in.noisy_a.height;
+    const int width = in.view(Half::A, BufferKind::Noisy).width;
+    const int height = in.view(Half::A, BufferKind::Noisy).height;
     const int stride = options.held_out ? options.patch_size : options.patch_stride;
     const Region domain =
         patch_domain(width, height, options.patch_size, stride, largest_window(options) / 2);
-    // Features the options leave out are not even copied.
-    auto use = [](const ImageView& v, bool wanted) { return wanted ? v : ImageView{}; };
-    Frame frame{HalfFrame(in.noisy_a, in.denoised_a, use(in.albedo_a, options.use_albedo),
-                          use(in.normal_a, options.use_normal),
-                          use(in.visibility_a, options.use_visibility),
-                          use(in.depth_a, options.use_depth), domain),
-                HalfFrame(in.noisy_b, in.denoised_b, use(in.albedo_b, options.use_albedo),
-                          use(in.normal_b, options.use_normal),
-                          use(in.visibility_b, options.use_visibility),
-                          use(in.depth_b, options.use_depth), domain),
-                width, height, 0.0f, {}};
+    Frame frame{HalfFrame(used_views(in, Half::A, options), domain),
+                HalfFrame(used_views(in, Half::B, options), domain),
+                width,
+                height,
+                0.0f,
+                {}};
     frame.learning_rate = learning_rate(frame, options.learning_rate_scale);
     frame.relative = relative_weights(frame.a, frame.b);
     report.learning_rate = frame.learning_rate;
@@ -284,7 +277,8 @@ Status correct(const MutableImageView& dst, const Inputs& inputs, const Options&
     if (std::string problem = validate(options); !problem.empty())
         return Status::invalid("option " + problem);
     if (Status s = check_inputs(dst, inputs); !s) return s;
-    if (Status s = check_extra(extra, inputs.noisy_a); !s) return s;
+    const ImageView& noisy_a = inputs.view(Half::A, BufferKind::Noisy);
+    if (Status s = check_extra(extra, noisy_a); !s) return s;
     Report local;
     Report& r = report ? *report : local;
     r = Report{};
@@ -296,7 +290,7 @@ Status correct(const MutableImageView& dst, const Inputs& inputs, const Options&
         return run(dst, inputs, options, r, progress, extra);
     } catch (const std::bad_alloc&) {
         return {Status::Code::Internal,
-                "out of memory for a " + size_text(inputs.noisy_a) + " frame with these options"};
+                "out of memory for a " + size_text(noisy_a) + " frame with these options"};
     } catch (const std::exception& e) {
         return {Status::Code::Internal, e.what()};
     }

@@ -2,55 +2,46 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace sspc {
 
 std::vector<std::string> Features::names() const {
     std::vector<std::string> n;
-    if (albedo) n.push_back("albedo");
-    if (normal) n.push_back("normal");
-    if (visibility) n.push_back("visibility");
-    if (depth) n.push_back("depth");
+    for (auto [kind, present] :
+         {std::pair{BufferKind::Albedo, albedo}, std::pair{BufferKind::Normal, normal},
+          std::pair{BufferKind::Visibility, visibility}, std::pair{BufferKind::Depth, depth}})
+        if (present) n.emplace_back(buffer_kind_name(kind));
     return n;
 }
 
-HalfFrame::HalfFrame(const ImageView& noisy, const ImageView& denoised, const ImageView& albedo,
-                     const ImageView& normal, const ImageView& visibility, const ImageView& depth,
-                     const Region& domain)
-    : width_(noisy.width), height_(noisy.height), domain_(domain) {
-    features_.albedo = albedo.present();
-    features_.normal = normal.present();
-    features_.visibility = visibility.present();
-    features_.depth = depth.present();
+Plane first_plane(BufferKind kind) {
+    static constexpr std::array<Plane, kBufferKinds> kFirst = {kNoisyR,  kDenoisedR,  kAlbedoR,
+                                                               kNormalX, kVisibility, kDepth};
+    return kFirst[size_t(kind)];
+}
 
-    // Which source view and channel feeds each plane; colours are clamped to >= 0.
-    struct Source {
-        const ImageView* view;
-        int channel;
-        bool clamp;
-    };
-    const std::array<Source, kPlaneCount> sources = {{
-        {&noisy, 0, true},
-        {&noisy, 1, true},
-        {&noisy, 2, true},
-        {&denoised, 0, true},
-        {&denoised, 1, true},
-        {&denoised, 2, true},
-        {&albedo, 0, false},
-        {&albedo, 1, false},
-        {&albedo, 2, false},
-        {&normal, 0, false},
-        {&normal, 1, false},
-        {&normal, 2, false},
-        {&visibility, 0, false},
-        {&depth, 0, false},
-    }};
+BufferKind plane_source(Plane p) {
+    int k = kBufferKinds - 1;
+    while (first_plane(BufferKind(k)) > p) --k;
+    return BufferKind(k);
+}
+
+HalfFrame::HalfFrame(const std::array<ImageView, kBufferKinds>& views, const Region& domain)
+    : width_(views[size_t(BufferKind::Noisy)].width),
+      height_(views[size_t(BufferKind::Noisy)].height),
+      domain_(domain) {
+    auto view_of = [&](BufferKind k) -> const ImageView& { return views[size_t(k)]; };
+    features_.albedo = view_of(BufferKind::Albedo).present();
+    features_.normal = view_of(BufferKind::Normal).present();
+    features_.visibility = view_of(BufferKind::Visibility).present();
+    features_.depth = view_of(BufferKind::Depth).present();
 
     stride_ = std::ptrdiff_t(domain.width) + kRowSlack;
     const std::ptrdiff_t plane_size = stride_ * domain.height;
     std::ptrdiff_t next = 0;
     for (int p = 0; p < kPlaneCount; ++p) {
-        offset_[p] = sources[p].view->present() ? next : -1;
+        offset_[p] = view_of(plane_source(Plane(p))).present() ? next : -1;
         if (offset_[p] >= 0) next += plane_size;
     }
     data_.assign(size_t(next), 0.0f);  // the zeroed row slack keeps discarded lanes finite
@@ -59,10 +50,14 @@ HalfFrame::HalfFrame(const ImageView& noisy, const ImageView& denoised, const Im
     std::vector<float> clean(size_t(width_) * height_);
     for (int p = 0; p < kPlaneCount; ++p) {
         if (offset_[p] < 0) continue;
-        const Source& s = sources[p];
+        const BufferKind kind = plane_source(Plane(p));
+        const ImageView& view = view_of(kind);
+        const int channel = p - first_plane(kind);
+        // Colours are clamped to >= 0, features to +-kMaxMagnitude.
+        const bool colour = kind == BufferKind::Noisy || kind == BufferKind::Denoised;
         for (int y = 0; y < height_; ++y) {
             for (int x = 0; x < width_; ++x) {
-                float v = s.view->at(x, y, s.channel);
+                float v = view.at(x, y, channel);
                 if (std::isnan(v)) {
                     ++nan_[p];
                     v = 0.0f;
@@ -71,7 +66,7 @@ HalfFrame::HalfFrame(const ImageView& noisy, const ImageView& denoised, const Im
                     v = 0.0f;
                 }
                 v = std::min(v, kMaxMagnitude);
-                v = s.clamp ? std::max(v, 0.0f) : std::max(v, -kMaxMagnitude);
+                v = colour ? std::max(v, 0.0f) : std::max(v, -kMaxMagnitude);
                 clean[size_t(y) * width_ + x] = v;
             }
         }

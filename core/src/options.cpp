@@ -1,10 +1,15 @@
+#include <climits>
+#include <cmath>
 #include <string>
 
+#include "sspc/option_table.hpp"
 #include "sspc/options.hpp"
 
 namespace sspc {
 
 namespace {
+
+std::string number_text(double v) { return option_value_text(v); }
 
 struct PresetEntry {
     const char* name;
@@ -70,6 +75,21 @@ const PresetEntry kPresets[] = {
 
 }  // namespace
 
+bool uses(const Options& o, BufferKind kind) {
+    switch (kind) {
+        case BufferKind::Albedo:
+            return o.use_albedo;
+        case BufferKind::Normal:
+            return o.use_normal;
+        case BufferKind::Visibility:
+            return o.use_visibility;
+        case BufferKind::Depth:
+            return o.use_depth;
+        default:
+            return true;
+    }
+}
+
 std::vector<std::string> preset_names() {
     std::vector<std::string> names;
     for (const PresetEntry& p : kPresets) names.push_back(p.name);
@@ -98,33 +118,27 @@ std::optional<Setting> parse_setting(std::string_view name) {
 }
 
 std::string validate(const Options& o) {
-    auto bad = [](const char* what, const char* rule, long long got) {
-        return std::string(what) + " " + rule + " (got " + std::to_string(got) + ")";
-    };
-    if (o.window < 1 || o.window % 2 == 0) return bad("window", "must be odd and >= 1", o.window);
-    if (o.window > 63) return bad("window", "must be <= 63", o.window);
-    if (o.epochs < 0) return bad("epochs", "must be >= 0", o.epochs);
-    if (o.patch_size < 8 || o.patch_size > 1024)
-        return bad("patch_size", "must be in [8, 1024]", o.patch_size);
-    if (o.patch_stride < 1) return bad("patch_stride", "must be >= 1", o.patch_stride);
-    if (o.batch_size < 1) return bad("batch_size", "must be >= 1", o.batch_size);
-    if (o.hidden_layers < 0 || o.hidden_layers > 64)
-        return bad("hidden_layers", "must be in [0, 64]", o.hidden_layers);
-    if (o.hidden_width < 1 || o.hidden_width > 256)
-        return bad("hidden_width", "must be in [1, 256]", o.hidden_width);
-    if (o.threads < 0) return bad("threads", "must be >= 0", o.threads);
-    if (!(o.learning_rate_scale >= 0.0f) || o.learning_rate_scale > 1e3f)
-        return "learning_rate_scale must be in [0, 1000]";
-    if (o.early_stopping_patience < 0)
-        return bad("early_stopping_patience", "must be >= 0", o.early_stopping_patience);
+    // The ranges of the option table first, then the rules that tie options together.
+    for (const OptionInfo& info : option_table()) {
+        if (info.type != OptionType::Int && info.type != OptionType::Real) continue;
+        const OptionValue v = get_option(o, info);
+        const double x =
+            info.type == OptionType::Int ? double(std::get<long long>(v)) : std::get<double>(v);
+        if (x >= info.min && x <= info.max) continue;  // false for NaN
+        const std::string got = " (got " + option_value_text(v) + ")";
+        if (std::isinf(info.max))
+            return std::string(info.name) + " must be >= " + number_text(info.min) + got;
+        if (info.max >= INT_MAX)
+            return std::string(info.name) + " must be >= " + number_text(info.min) + got;
+        return std::string(info.name) + " must be in [" + number_text(info.min) + ", " +
+               number_text(info.max) + "]" + got;
+    }
+    if (o.window % 2 == 0) return "window must be odd (got " + std::to_string(o.window) + ")";
     if (o.early_stopping_patience > 0 && !o.held_out)
         return "early_stopping_patience needs held_out (it watches the held-out estimate)";
     if (o.auto_select && !o.held_out)
         return "auto_select needs held_out (it compares held-out estimates)";
     if (o.refit && !o.auto_select) return "refit needs auto_select (it refits the chosen model)";
-    if (o.safety_tile < 1 || o.safety_tile > 1024)
-        return bad("safety_tile", "must be in [1, 1024]", o.safety_tile);
-    if (!(o.time_budget >= 0.0)) return "time_budget must be >= 0 seconds";
     return {};
 }
 

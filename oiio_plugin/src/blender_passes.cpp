@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <new>
+#include <utility>
 
 #include "sspc/oiio/exr_header_check.hpp"
 
@@ -136,29 +137,33 @@ bool resolve_passes(const OIIO::ImageSpec& spec, std::string_view filename,
     const std::string noisy_image = in_layer(view_layer, "Noisy Image");
     const std::string combined = in_layer(view_layer, "Combined");
     const bool denoised_by_cycles = has_pass(spec, noisy_image);
+    auto wanted = [&](BufferKind k) { return request.wanted[size_t(k)]; };
+    auto pass = [&](BufferKind k) -> std::string& { return r.pass[size_t(k)]; };
 
-    if (request.noisy) {
+    if (wanted(BufferKind::Noisy)) {
+        std::string& noisy = pass(BufferKind::Noisy);
         if (!request.noisy_pass.empty()) {
             if (!lookup_requested(spec, filename, view_layer, request.noisy_pass, "--noisy-pass",
-                                  r.noisy, error))
+                                  noisy, error))
                 return false;
         } else {
-            r.noisy = denoised_by_cycles ? noisy_image : combined;
-            if (!has_pass(spec, r.noisy)) {
-                error = missing_pass(filename, r.noisy, spec, "the noisy image");
+            noisy = denoised_by_cycles ? noisy_image : combined;
+            if (!has_pass(spec, noisy)) {
+                error = missing_pass(filename, noisy, spec, "the noisy image");
                 return false;
             }
         }
     }
-    if (request.denoised) {
+    if (wanted(BufferKind::Denoised)) {
+        std::string& denoised = pass(BufferKind::Denoised);
         if (!request.denoised_pass.empty()) {
             if (!lookup_requested(spec, filename, view_layer, request.denoised_pass,
-                                  "--denoised-pass", r.denoised, error))
+                                  "--denoised-pass", denoised, error))
                 return false;
         } else {
-            r.denoised = denoised_by_cycles ? combined : in_layer(kCompositeLayer, "Combined");
-            if (!has_pass(spec, r.denoised)) {
-                error = missing_pass(filename, r.denoised, spec,
+            denoised = denoised_by_cycles ? combined : in_layer(kCompositeLayer, "Combined");
+            if (!has_pass(spec, denoised)) {
+                error = missing_pass(filename, denoised, spec,
                                      denoised_by_cycles
                                          ? "the denoised image"
                                          : "the denoised image, as there is no '" + noisy_image +
@@ -167,26 +172,24 @@ bool resolve_passes(const OIIO::ImageSpec& spec, std::string_view filename,
             }
         }
     }
-    struct Feature {
-        bool wanted;
-        std::string name;
-        std::string* out;
-    };
-    const Feature features[] = {
-        {request.albedo, in_layer(view_layer, "Denoising Albedo"), &r.albedo},
-        {request.normal, in_layer(view_layer, "Denoising Normal"), &r.normal},
-        {request.depth, in_layer(view_layer, "Denoising Depth"), &r.depth}};
-    for (const Feature& f : features) {
-        if (!f.wanted) continue;
-        if (!has_pass(spec, f.name)) {
-            error = missing_pass(filename, f.name, spec);
+    // Blender's Denoising Data passes: required when wanted.
+    for (auto [kind, name] : {std::pair{BufferKind::Albedo, "Denoising Albedo"},
+                              std::pair{BufferKind::Normal, "Denoising Normal"},
+                              std::pair{BufferKind::Depth, "Denoising Depth"}}) {
+        if (!wanted(kind)) continue;
+        const std::string full = in_layer(view_layer, name);
+        if (!has_pass(spec, full)) {
+            const std::string what(buffer_kind_name(kind));
+            error = missing_pass(filename, full, spec) +
+                    "; render with the view layer's Denoising Data passes, or leave the " + what +
+                    " out (use_" + what + " off: --no-use-" + what + ")";
             return false;
         }
-        *f.out = f.name;
+        pass(kind) = full;
     }
-    if (!request.visibility_pass.empty() &&
+    if (wanted(BufferKind::Visibility) && !request.visibility_pass.empty() &&
         !lookup_requested(spec, filename, view_layer, request.visibility_pass, "--visibility-pass",
-                          r.visibility, error))
+                          pass(BufferKind::Visibility), error))
         return false;
     out = std::move(r);
     return true;

@@ -39,6 +39,30 @@ int named_single(const OIIO::ImageSpec& spec, std::string_view suffix) {
 
 }  // namespace
 
+ChannelRole channel_role(BufferKind kind) {
+    switch (kind) {
+        case BufferKind::Normal:
+            return ChannelRole::Vector;
+        case BufferKind::Visibility:
+            return ChannelRole::Scalar;
+        case BufferKind::Depth:
+            return ChannelRole::Depth;
+        default:
+            return ChannelRole::Colour;
+    }
+}
+
+std::string_view needed_channels(ChannelRole role) {
+    switch (role) {
+        case ChannelRole::Colour:
+            return "R, G, B (or one grey channel)";
+        case ChannelRole::Vector:
+            return "X, Y, Z (or R, G, B)";
+        default:
+            return "at least one channel";
+    }
+}
+
 std::string_view channel_suffix(std::string_view name) {
     const size_t dot = name.rfind('.');
     return dot == std::string_view::npos ? name : name.substr(dot + 1);

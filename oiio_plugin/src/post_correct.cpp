@@ -15,13 +15,12 @@ namespace sspc::oiio {
 
 namespace {
 
-// One input buffer with the name errors use for it.
+// One input buffer, named as sspc::correct() names it ("albedo_b").
 struct NamedBuffer {
-    const char* name;       // "a.noisy"
-    const char* core_name;  // "noisy_a": how sspc::correct's messages call it
+    std::string name;
     const OIIO::ImageBuf* buf;
-    ChannelRole role;
-    bool required;
+    Half half;
+    BufferKind kind;
 };
 
 std::string window_text(const OIIO::ImageSpec& s) {
@@ -34,71 +33,39 @@ bool same_window(const OIIO::ImageSpec& a, const OIIO::ImageSpec& b) {
            a.depth == b.depth;
 }
 
-const char* role_channels(ChannelRole role) {
-    switch (role) {
-        case ChannelRole::Colour:
-            return "R, G, B";
-        case ChannelRole::Vector:
-            return "X, Y, Z";
-        case ChannelRole::Scalar:
-        case ChannelRole::Depth:
-            return "one channel";
-    }
-    return "";
-}
-
-// sspc::correct names buffers "albedo_b"; ours are "b.albedo".
-std::string with_our_names(std::string message, const std::vector<NamedBuffer>& buffers) {
-    for (const NamedBuffer& n : buffers) {
-        const std::string from = n.core_name;
-        for (size_t at = message.find(from); at != std::string::npos;
-             at = message.find(from, at + 1))
-            message.replace(at, from.size(), n.name);
-    }
-    return message;
-}
-
-// The buffers of both halves, in the order errors are checked.
+// The buffers of both halves, kind by kind (A before B): the order errors are checked in.
 std::vector<NamedBuffer> named_buffers(const PassBuffers& a, const PassBuffers& b) {
-    return {{"a.noisy", "noisy_a", a.noisy, ChannelRole::Colour, true},
-            {"b.noisy", "noisy_b", b.noisy, ChannelRole::Colour, true},
-            {"a.denoised", "denoised_a", a.denoised, ChannelRole::Colour, true},
-            {"b.denoised", "denoised_b", b.denoised, ChannelRole::Colour, true},
-            {"a.albedo", "albedo_a", a.albedo, ChannelRole::Colour, false},
-            {"b.albedo", "albedo_b", b.albedo, ChannelRole::Colour, false},
-            {"a.normal", "normal_a", a.normal, ChannelRole::Vector, false},
-            {"b.normal", "normal_b", b.normal, ChannelRole::Vector, false},
-            {"a.visibility", "visibility_a", a.visibility, ChannelRole::Scalar, false},
-            {"b.visibility", "visibility_b", b.visibility, ChannelRole::Scalar, false},
-            {"a.depth", "depth_a", a.depth, ChannelRole::Depth, false},
-            {"b.depth", "depth_b", b.depth, ChannelRole::Depth, false}};
+    std::vector<NamedBuffer> buffers;
+    for (BufferKind k : kAllBufferKinds)
+        for (Half h : kBothHalves)
+            buffers.push_back({buffer_name(h, k), (h == Half::A ? a : b)[k], h, k});
+    return buffers;
 }
 
 // Checks presence, pairing, readability and data windows; returns an error message or "".
 std::string check_buffers(const std::vector<NamedBuffer>& buffers) {
     for (const NamedBuffer& n : buffers)
-        if (n.required && !n.buf) return std::string(n.name) + " is missing";
+        if (buffer_kind_required(n.kind) && !n.buf) return n.name + " is missing";
     for (size_t i = 0; i + 1 < buffers.size(); i += 2) {
         const NamedBuffer &first = buffers[i], &second = buffers[i + 1];
         if (bool(first.buf) != bool(second.buf)) {
             const NamedBuffer& given = first.buf ? first : second;
             const NamedBuffer& missing = first.buf ? second : first;
-            return std::string(given.name) + " is given but " + missing.name +
+            return given.name + " is given but " + missing.name +
                    " is not: give both halves or neither";
         }
     }
     for (const NamedBuffer& n : buffers) {
         if (!n.buf) continue;
         n.buf->spec();  // a lazily read buffer reads its header here
-        if (n.buf->has_error())
-            return "cannot read " + std::string(n.name) + ": " + n.buf->geterror(false);
-        if (!n.buf->initialized()) return std::string(n.name) + " is not initialised";
-        if (n.buf->deep()) return std::string(n.name) + " is a deep image";
+        if (n.buf->has_error()) return "cannot read " + n.name + ": " + n.buf->geterror(false);
+        if (!n.buf->initialized()) return n.name + " is not initialised";
+        if (n.buf->deep()) return n.name + " is a deep image";
     }
     const OIIO::ImageSpec& ref = buffers[0].buf->spec();
     for (const NamedBuffer& n : buffers)
         if (n.buf && !same_window(n.buf->spec(), ref))
-            return std::string(n.name) + " is " + window_text(n.buf->spec()) + " but a.noisy is " +
+            return n.name + " is " + window_text(n.buf->spec()) + " but noisy_a is " +
                    window_text(ref);
     return {};
 }
@@ -119,10 +86,11 @@ bool post_correct(OIIO::ImageBuf& dst, const PassBuffers& a, const PassBuffers& 
     for (size_t i = 0; i < buffers.size(); ++i) {
         const NamedBuffer& n = buffers[i];
         if (!n.buf) continue;
-        const std::vector<int> channels = select_channels(n.buf->spec(), n.role);
+        const ChannelRole role = channel_role(n.kind);
+        const std::vector<int> channels = select_channels(n.buf->spec(), role);
         if (channels.empty()) {
             dst.errorfmt("post_correct: {} has channels ({}) but needs {}", n.name,
-                         channel_list(n.buf->spec()), role_channels(n.role));
+                         channel_list(n.buf->spec()), needed_channels(role));
             return false;
         }
         std::string error;
@@ -131,14 +99,15 @@ bool post_correct(OIIO::ImageBuf& dst, const PassBuffers& a, const PassBuffers& 
             return false;
         }
     }
-    const OIIO::ImageSpec& ref = a.noisy->spec();
+    const OIIO::ImageBuf& noisy_a = *a[BufferKind::Noisy];
+    const OIIO::ImageSpec& ref = noisy_a.spec();
     const std::vector<int> noisy_rgb = select_channels(ref, ChannelRole::Colour);
     const int alpha_channel = select_alpha_channel(ref, noisy_rgb[0]);
     FloatPlanes alpha;
     if (alpha_channel >= 0) {
         std::string error;
-        if (!read_float_planes(*a.noisy, {alpha_channel}, alpha, error)) {
-            dst.errorfmt("post_correct: cannot read a.noisy's alpha: {}", error);
+        if (!read_float_planes(noisy_a, {alpha_channel}, alpha, error)) {
+            dst.errorfmt("post_correct: cannot read noisy_a's alpha: {}", error);
             return false;
         }
     }
@@ -167,10 +136,8 @@ bool post_correct(OIIO::ImageBuf& dst, const PassBuffers& a, const PassBuffers& 
     }
 
     sspc::Inputs in;
-    ImageView* views[] = {&in.noisy_a,      &in.noisy_b,      &in.denoised_a, &in.denoised_b,
-                          &in.albedo_a,     &in.albedo_b,     &in.normal_a,   &in.normal_b,
-                          &in.visibility_a, &in.visibility_b, &in.depth_a,    &in.depth_b};
-    for (size_t i = 0; i < buffers.size(); ++i) *views[i] = planes[i].view();
+    for (size_t i = 0; i < buffers.size(); ++i)
+        in.view(buffers[i].half, buffers[i].kind) = planes[i].view();
     sspc::Options opt = options;
     if (nthreads > 0) opt.threads = nthreads;
     FloatPlanes corrected = FloatPlanes::zeros(ref.width, ref.height, 3);
@@ -179,7 +146,7 @@ bool post_correct(OIIO::ImageBuf& dst, const PassBuffers& a, const PassBuffers& 
         if (status.code == sspc::Status::Code::Cancelled)
             dst.errorfmt("post_correct: cancelled");
         else
-            dst.errorfmt("post_correct: {}", with_our_names(status.message, buffers));
+            dst.errorfmt("post_correct: {}", status.message);
         return false;
     }
 

@@ -91,7 +91,7 @@ def tick():
                 bpy.ops.screen.screenshot(filepath=os.path.join(OUT, "running.png"))
         if runs:
             return 0.3
-        summary = addon.pipeline.last_summary
+        summary = addon.run_summary.last_summary
         print("UI run 1:", summary.text(), flush=True)
         assert summary.written and not summary.cancelled
         state["phase"] = "second"
@@ -108,7 +108,7 @@ def tick():
                                   x=area.x + 20, y=area.y + 20)
         if runs:
             return 0.3
-        summary = addon.pipeline.last_summary
+        summary = addon.run_summary.last_summary
         print("UI run 2 (Esc):", summary.text(), flush=True)
         assert summary.cancelled and not summary.written, summary.text()
         assert sorted(os.listdir(OUT)) == sorted(

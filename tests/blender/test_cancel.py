@@ -38,8 +38,8 @@ def test_operator_cancel_in_background_mode():
         addon.jobs.progress_hooks.clear()
     assert result == {"CANCELLED"}, result
     assert seen and seen[-1][0] >= 0.25 and seen[-1][0] < 1.0, seen
-    assert addon.pipeline.last_summary.cancelled
-    assert addon.pipeline.last_summary.written == []
+    assert addon.run_summary.last_summary.cancelled
+    assert addon.run_summary.last_summary.written == []
     assert os.listdir(out_dir) == [], os.listdir(out_dir)
     common.assert_state(scene, before)
 

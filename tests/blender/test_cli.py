@@ -54,7 +54,7 @@ def test_cli_errors():
     p = blender(BLEND, "-P", CLI, "--", "--frames", "3-1")
     assert p.returncode == 2 and "empty range" in p.stderr, (p.returncode, p.stderr)
     p = blender(BLEND, "-P", CLI, "--", "--preset", "auto", "--time-budget", "-1")
-    assert p.returncode == 2 and "--time-budget -1.0: must be 0 or more" in p.stderr, \
+    assert p.returncode == 2 and "--time-budget -1.0: must be in [0.0, inf]" in p.stderr, \
         (p.returncode, p.stderr)
     p = blender(NO_DENOISER_BLEND, "-P", CLI, "--", "--output",
                 os.path.join(WORK, "none", "x_"), *CHEAP_ARGS)

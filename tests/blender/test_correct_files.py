@@ -19,20 +19,20 @@ SEED_B = os.path.join(common.EXAMPLE_DIR, "example_B.exr")
 
 
 def test_same_pixels_as_the_command():
-    common.configure(scene, visibility_pass="AO", training_seed=3)
+    common.configure(scene, visibility_pass="AO", seed=3)
     ours = os.path.join(WORK, "addon", "corrected.exr")  # the folder does not exist yet
     assert bpy.ops.sspc.correct_files(seed_a=SEED_A, seed_b=SEED_B, output=ours) == \
         {"FINISHED"}
-    assert addon.pipeline.last_summary.written == [(None, ours)]
+    assert addon.run_summary.last_summary.written == [(None, ours)]
     # The operator's summary carries the reference-free estimates, labelled as such.
-    summary = addon.pipeline.last_summary.text()
+    summary = addon.run_summary.last_summary.text()
     assert "estimated relMSE per half, no reference: denoised" in summary, summary
 
-    options = addon.pipeline.correction_options(scene.sspc)
-    args = addon.pipeline.cli_arguments(options)
-    assert args == ["--preset", "fast", "--threads", str(common.CHEAP["threads"]),
-                    "--epochs", "1", "--window", "5", "--setting", "D", "--seed", "3",
-                    "--visibility-pass", "AO"], args
+    options = addon.correction_options.correction_options(scene.sspc)
+    assert options == {"preset": "fast", "threads": common.CHEAP["threads"], "epochs": 1,
+                       "window": 5, "setting": "D", "seed": 3, "time_budget": 0.0,
+                       "use_depth": False, "visibility_pass": "AO"}, options
+    args = common.CHEAP_CLI + ["--seed", "3", "--visibility-pass", "AO"]
     theirs = os.path.join(WORK, "cli.exr")
     cmd = [common.SSPC_CLI, SEED_A, SEED_B, "-o", theirs, "-q"] + args
     print("running", " ".join(cmd), flush=True)
@@ -48,6 +48,18 @@ def test_same_pixels_as_the_command():
 
     image = bpy.data.images.get("SSPC Result")
     assert image is not None and os.path.samefile(bpy.path.abspath(image.filepath), ours)
+
+
+def test_use_depth_reaches_the_module():
+    # The panel's Use Depth once loaded no depth pass (the file route read use_depth as an
+    # engine option only).
+    common.configure(scene, use_depth=True)
+    out = os.path.join(WORK, "depth.exr")
+    assert bpy.ops.sspc.correct_files(seed_a=SEED_A, seed_b=SEED_B, output=out) == {"FINISHED"}
+    layer = addon.run_summary.last_summary.last_report["view_layers"][0]
+    assert layer["features"][-1] == "depth", layer["features"]
+    assert "depth_a" in layer["inputs"] and "depth_b" in layer["inputs"], layer["inputs"]
+    scene.sspc.use_depth = False
 
 
 def test_bad_inputs_are_reported():
@@ -66,32 +78,50 @@ def test_bad_inputs_are_reported():
     assert not os.path.exists(os.path.join(WORK, "y.exr"))
 
 
-def test_panel_preset_values_are_the_modules():
+def test_panel_options_are_the_modules():
     import sspc
-    for name, values in addon.properties.PRESET_VALUES.items():
-        options = sspc.preset(name.lower())
-        assert (options.epochs, options.window, options.setting) == \
-            (values["epochs"], values["window"], values["setting"]), (name, options.to_dict())
-    assert set(sspc.presets()) == {n.lower() for n in addon.properties.PRESET_VALUES}
+    table = addon.option_table
+    assert list(table.PRESETS) == list(sspc.presets())
+    for name, preset in table.PRESETS.items():
+        values = sspc.preset(name).to_dict()
+        del values["preset"]
+        assert preset["values"] == values, name
+    for name in addon.properties.ENGINE_OPTIONS:
+        prop = scene.sspc.bl_rna.properties[name]
+        option = next(o for o in sspc.option_table() if o["name"] == name)
+        assert prop.description.lower().startswith(option["doc"].lower()[:20]), name
+        assert getattr(prop, "default", None) == getattr(sspc.preset("paper"), name), name
 
 
-def test_time_budget_goes_to_the_module_with_the_auto_preset_only():
-    s = common.configure(scene, preset="AUTO", time_budget=7.5, training_seed=0)
-    options = addon.pipeline.correction_options(s)
-    assert options["time_budget"] == 7.5, options
-    args = addon.pipeline.cli_arguments(options)
-    assert args[args.index("--time-budget") + 1] == "7.5", args
-    s.preset = "PAPER"
-    assert "time_budget" not in addon.pipeline.correction_options(s)
-    s.preset, s.time_budget = "AUTO", 0.0
-    assert "time_budget" not in addon.pipeline.correction_options(s)
-    s.preset = common.CHEAP.get("preset", "FAST")
+def test_override_starts_from_the_presets_values():
+    s = common.configure(scene, preset="AUTO", use_custom=False)
+    s.use_custom = True
+    auto = sspc_module().preset("auto")
+    assert (s.epochs, s.window, s.setting) == (auto.epochs, auto.window, auto.setting)
+    s.use_custom = False
+
+
+def test_every_panel_option_goes_to_the_module_by_its_name():
+    s = common.configure(scene, preset="AUTO", time_budget=7.5, seed=0, use_custom=False)
+    options = addon.correction_options.correction_options(s)
+    assert options["time_budget"] == 7.5 and options["seed"] == 0, options
+    assert "epochs" not in options  # the preset's, without Override Preset
+    s.use_custom = True
+    assert addon.correction_options.correction_options(s)["epochs"] == s.epochs
+    s.preset, s.time_budget = common.CHEAP.get("preset", "FAST"), 0.0
+
+
+def sspc_module():
+    import sspc
+    return sspc
 
 
 checks = common.Checks()
-checks.run(test_panel_preset_values_are_the_modules)
-checks.run(test_time_budget_goes_to_the_module_with_the_auto_preset_only)
+checks.run(test_panel_options_are_the_modules)
+checks.run(test_override_starts_from_the_presets_values)
+checks.run(test_every_panel_option_goes_to_the_module_by_its_name)
 checks.run(test_same_pixels_as_the_command)
+checks.run(test_use_depth_reaches_the_module)
 checks.run(test_bad_inputs_are_reported)
 common.disable_addon()
 checks.finish()

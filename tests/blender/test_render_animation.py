@@ -38,7 +38,7 @@ def test_three_frames():
     assert sorted(os.listdir(OUT_DIR)) == [os.path.basename(p) for p in OUTPUTS], \
         os.listdir(OUT_DIR)
     assert renders == [(1, 7), (1, 8), (2, 7), (2, 8), (3, 7), (3, 8)], renders
-    summary = addon.pipeline.last_summary
+    summary = addon.run_summary.last_summary
     assert [f for f, _ in summary.written] == [1, 2, 3] and summary.skipped == []
     for p in OUTPUTS:
         channels = common.read_exr(p)
@@ -51,7 +51,7 @@ def test_second_run_skips_existing():
     assert bpy.ops.sspc.render_animation() == {"FINISHED"}
     assert renders == [], renders
     assert mtimes() == stamps
-    summary = addon.pipeline.last_summary
+    summary = addon.run_summary.last_summary
     assert summary.written == [] and [f for f, _ in summary.skipped] == [1, 2, 3]
 
 

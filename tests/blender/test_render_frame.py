@@ -49,7 +49,7 @@ def test_writes_seed_passes_plus_sspc():
     assert np.isfinite(corrected).all() and corrected.min() >= 0 and corrected.max() > 0
 
     # Rendered at half the samples each, seeds 7 and 8.
-    summary = addon.pipeline.last_summary
+    summary = addon.run_summary.last_summary
     assert summary.written == [(1, output)] and not summary.cancelled
     assert "compositor" in summary.route and "Bilateral" in summary.route, summary.route
 
@@ -94,7 +94,7 @@ def test_output_path_numbering_matches_blender():
                         "/tmp/x/name.exr", "/tmp/x/name.png", "/tmp/x/ab##cd#"):
             for frame in (1, 12, 12345):
                 r.filepath = pattern
-                ours = addon.pipeline.frame_path(pattern, frame)
+                ours = addon.output_paths.frame_path(pattern, frame)
                 theirs = r.frame_path(frame=frame)
                 assert ours == theirs, (pattern, frame, ours, theirs)
     finally:
@@ -103,7 +103,7 @@ def test_output_path_numbering_matches_blender():
 
 def test_settings_restored_after_error():
     calls = []
-    real = addon.pipeline.render_still
+    real = addon.seed_render.render_still
 
     def failing_render(sc):
         calls.append(sc.cycles.seed)
@@ -114,7 +114,7 @@ def test_settings_restored_after_error():
     out_dir = os.path.join(WORK, "error")
     common.configure(scene, output_path=os.path.join(out_dir, "x_"))
     before = common.scene_state(scene)
-    addon.pipeline.render_still = failing_render
+    addon.seed_render.render_still = failing_render
     try:
         bpy.ops.sspc.render_frame()
     except RuntimeError as e:
@@ -122,7 +122,7 @@ def test_settings_restored_after_error():
     else:
         raise AssertionError("the error did not reach the caller")
     finally:
-        addon.pipeline.render_still = real
+        addon.seed_render.render_still = real
     assert calls == [7, 8], calls
     common.assert_state(scene, before, " after an error")
     assert os.listdir(out_dir) == [], os.listdir(out_dir)
@@ -158,7 +158,7 @@ def test_no_denoiser_is_refused():
         scene.render.use_compositing = True
         scene.use_nodes = True
     # A Denoise node does nothing without OpenImageDenoise: refused too.
-    if "OPENIMAGEDENOISE" not in addon.pipeline.cycles_denoisers():
+    if "OPENIMAGEDENOISE" not in addon.denoiser_route.cycles_denoisers():
         common.build_compositor(scene, "PASSTHROUGH")
         tree = scene.node_tree
         rl = next(n for n in tree.nodes if n.bl_idname == "CompositorNodeRLayers")

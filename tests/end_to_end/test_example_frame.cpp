@@ -54,11 +54,16 @@ Result correct_files(const std::string& seed_a, const std::string& seed_b,
     const Pass vb = load(seed_b, "ViewLayer.AO", roi, 1);
     const Pass ref = load(reference, "ViewLayer.Combined", roi, 3);
     Inputs in;
-    in.noisy_a = ya.view(), in.noisy_b = yb.view();
-    in.denoised_a = za.view(), in.denoised_b = zb.view();
-    in.albedo_a = aa.view(), in.albedo_b = ab.view();
-    in.normal_a = na.view(), in.normal_b = nb.view();
-    in.visibility_a = va.view(), in.visibility_b = vb.view();
+    in.view(Half::A, BufferKind::Noisy) = ya.view();
+    in.view(Half::B, BufferKind::Noisy) = yb.view();
+    in.view(Half::A, BufferKind::Denoised) = za.view();
+    in.view(Half::B, BufferKind::Denoised) = zb.view();
+    in.view(Half::A, BufferKind::Albedo) = aa.view();
+    in.view(Half::B, BufferKind::Albedo) = ab.view();
+    in.view(Half::A, BufferKind::Normal) = na.view();
+    in.view(Half::B, BufferKind::Normal) = nb.view();
+    in.view(Half::A, BufferKind::Visibility) = va.view();
+    in.view(Half::B, BufferKind::Visibility) = vb.view();
     std::vector<float> out(ya.pixels.size()), noisy(out.size()), denoised(out.size());
     for (size_t i = 0; i < out.size(); ++i) {
         noisy[i] = 0.5f * (ya.pixels[i] + yb.pixels[i]);

@@ -26,9 +26,11 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 /// values at 64 times the cost. Patch and stride 16 put the one patch at (0, -2), covering
 /// the frame. Everything else (epochs, window, network, warm-up, learning rate, batch) is
 /// the preset's own. One thread: a frame this small gains nothing from two, and on a loaded
-/// machine OpenMP's barriers would then dominate the run time.
+/// machine OpenMP's barriers would then dominate the run time. Depth on: the frames give
+/// every buffer, and every one must survive the extremes.
 inline Options preset_on_small_frame(const std::string& name, Setting setting) {
     Options o = *preset(name);
+    o.use_depth = true;
     o.setting = setting;
     o.patch_size = 16;
     o.patch_stride = 16;

@@ -16,7 +16,8 @@
 
 namespace sspc::testing {
 
-/// Every buffer of a frame, each with the name the report gives it ("noisy_a", "depth_b", ...).
+/// Every buffer of a frame, each with the name the report gives it ("noisy_a", "depth_b", ...):
+/// kind by kind (sspc::BufferKind's order), A before B.
 enum class Buffer {
     NoisyA,
     NoisyB,
@@ -33,16 +34,12 @@ enum class Buffer {
     Count
 };
 
-inline const char* buffer_name(Buffer b) {
-    static const char* const kNames[] = {"noisy_a",      "noisy_b",      "denoised_a", "denoised_b",
-                                         "albedo_a",     "albedo_b",     "normal_a",   "normal_b",
-                                         "visibility_a", "visibility_b", "depth_a",    "depth_b"};
-    return kNames[int(b)];
-}
+inline BufferKind kind_of(Buffer b) { return BufferKind(int(b) / 2); }
+inline Half half_of(Buffer b) { return Half(int(b) % 2); }
 
-inline int buffer_channels(Buffer b) {
-    return b >= Buffer::VisibilityA ? 1 : 3;  // visibility and depth have one channel
-}
+inline std::string buffer_name(Buffer b) { return sspc::buffer_name(half_of(b), kind_of(b)); }
+
+inline int buffer_channels(Buffer b) { return buffer_kind_channels(kind_of(b)); }
 
 /// All buffers of both halves, interleaved float32, of render-like random content
 /// (RandomFrame's, plus a depth ramp).
@@ -79,12 +76,8 @@ struct ExtremeFrame {
             return ImageView::interleaved((*this)[b].data(), width, height, buffer_channels(b));
         };
         Inputs in;
-        in.noisy_a = v(Buffer::NoisyA), in.noisy_b = v(Buffer::NoisyB);
-        in.denoised_a = v(Buffer::DenoisedA), in.denoised_b = v(Buffer::DenoisedB);
-        in.albedo_a = v(Buffer::AlbedoA), in.albedo_b = v(Buffer::AlbedoB);
-        in.normal_a = v(Buffer::NormalA), in.normal_b = v(Buffer::NormalB);
-        in.visibility_a = v(Buffer::VisibilityA), in.visibility_b = v(Buffer::VisibilityB);
-        in.depth_a = v(Buffer::DepthA), in.depth_b = v(Buffer::DepthB);
+        for (int b = 0; b < int(Buffer::Count); ++b)
+            in.view(half_of(Buffer(b)), kind_of(Buffer(b))) = v(Buffer(b));
         return in;
     }
 };

@@ -58,6 +58,7 @@ TEST(FireflyTrainingShippedPresets, NonFiniteEverywhereWithFireflySetStaysFinite
         SCOPED_TRACE(name);
         Options o = *preset(name);
         o.threads = 1;
+        o.use_depth = true;  // every buffer, depth included
         expect_sane_correction(f, o, non_finite_everywhere_counts());
     }
 }

@@ -67,7 +67,7 @@ const ExampleHalf& example_half() {
         ExampleHalf e;
         e.width = y.width, e.height = y.height;
         const Region image{0, 0, e.width, e.height};
-        e.half = HalfFrame(y.view(), z.view(), albedo.view(), normal.view(), ao.view(), {},
+        e.half = HalfFrame({y.view(), z.view(), albedo.view(), normal.view(), ao.view()},
                            domain_for(e.width, e.height, image, kWindow));
         auto fill = [&](auto& frame) {
             frame.width = e.width, frame.height = e.height, frame.features = e.half.features();

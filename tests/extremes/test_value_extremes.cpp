@@ -283,6 +283,7 @@ TEST(ValueExtremeShippedPresets, NonFiniteEverywhereWithFirefliesStaysFinite) {
         SCOPED_TRACE(name);
         Options o = *preset(name);
         o.threads = 1;
+        o.use_depth = true;  // every buffer, depth included
         expect_sane_correction(f, o, non_finite_everywhere_counts());
     }
 }

@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "command_line.hpp"
+#include "file_request.hpp"
 #include "frame_inputs.hpp"
 #include "native_image.hpp"
 #include "sspc/oiio/blender_passes.hpp"
@@ -40,38 +40,40 @@ bool write_file(const std::string& path, const std::uint8_t* data, size_t size) 
     return std::fclose(f) == 0 && ok;
 }
 
-// The command line of one reading: both seeds are the fuzzed file.
-sspc::cli::CommandLine command_line(bool with_visibility_and_depth) {
-    sspc::cli::CommandLine cl;
-    cl.seeds = {g_seed_path, g_seed_path};
-    cl.max_pixels = kMaxPixels;
-    cl.options = *sspc::preset("fast");
-    cl.options.threads = 1;
+// The request of one reading: both seeds are the fuzzed file.
+sspc::file_route::FileRequest request(bool with_visibility_and_depth) {
+    sspc::file_route::FileRequest r;
+    r.seeds = {g_seed_path, g_seed_path};
+    r.max_pixels = kMaxPixels;
+    r.options = *sspc::preset("fast");
+    r.options.threads = 1;
     if (with_visibility_and_depth) {
-        cl.visibility_pass = "AO";
-        cl.use_depth = true;
+        r.visibility_pass = "AO";
+        r.options.use_depth = true;
     }
-    return cl;
+    return r;
 }
 
 // run_sspc()'s reading of the seeds, as far as the first progress report of the correction.
-void read_frame(const sspc::cli::CommandLine& cl) {
+void read_frame(const sspc::file_route::FileRequest& r) {
     std::string error;
     std::array<OIIO::ImageSpec, 2> specs;
     for (size_t h = 0; h < 2; ++h)
-        if (!sspc::cli::read_exr_header(cl.seeds[h], cl.max_pixels, specs[h], error)) return;
-    sspc::cli::NativeImage base;
-    if (!sspc::cli::read_native_image(cl.seeds[0], cl.max_pixels, base, error)) return;
-    if (!sspc::cli::window_mismatch(specs[1], cl.seeds[1], base.spec, cl.seeds[0]).empty()) return;
+        if (!sspc::file_route::read_exr_header(r.seeds[h], r.max_pixels, specs[h], error)) return;
+    sspc::file_route::NativeImage base;
+    if (!sspc::file_route::read_native_image(r.seeds[0], r.max_pixels, base, error)) return;
+    if (!sspc::file_route::window_mismatch(specs[1], r.seeds[1], base.spec, r.seeds[0]).empty())
+        return;
     std::vector<std::string> layers = sspc::oiio::view_layers(specs[0]);
     if (layers.size() > 4) layers.resize(4);  // a header can name thousands
     for (const std::string& layer : layers) {
-        sspc::cli::LayerInputs inputs;
-        if (!sspc::cli::load_layer_inputs(cl, specs, layer, base.spec, cl.seeds[0], inputs, error))
+        sspc::file_route::LayerInputs inputs;
+        if (!sspc::file_route::load_layer_inputs(r, specs, layer, base.spec, r.seeds[0], inputs,
+                                                 error))
             continue;
         OIIO::ImageBuf corrected;
-        sspc::oiio::post_correct(corrected, inputs.half(0), inputs.half(1), cl.options, nullptr,
-                                 [](float, std::string_view) { return false; });
+        sspc::oiio::post_correct(corrected, inputs.half(sspc::Half::A), inputs.half(sspc::Half::B),
+                                 r.options, nullptr, [](float, std::string_view) { return false; });
     }
 }
 
@@ -90,8 +92,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
     if (!write_file(g_seed_path, data, size)) return 0;
-    read_frame(command_line(false));
-    read_frame(command_line(true));
+    read_frame(request(false));
+    read_frame(request(true));
     OIIO::geterror();  // drop OIIO's pending global error, which would otherwise pile up
     return 0;
 }

@@ -63,12 +63,12 @@ TEST(BlenderPasses, WithoutNoisyImageNoisyIsCombinedAndDenoisedIsComposite) {
     std::string error;
     ASSERT_TRUE(sspc::oiio::resolve_passes(blender_spec(false), "a.exr", "ViewLayer", {}, r, error))
         << error;
-    EXPECT_EQ(r.noisy, "ViewLayer.Combined");
-    EXPECT_EQ(r.denoised, "Composite.Combined");
-    EXPECT_EQ(r.albedo, "ViewLayer.Denoising Albedo");
-    EXPECT_EQ(r.normal, "ViewLayer.Denoising Normal");
-    EXPECT_EQ(r.depth, "");       // depth only with --use-depth
-    EXPECT_EQ(r.visibility, "");  // visibility only with --visibility-pass
+    EXPECT_EQ(r[sspc::BufferKind::Noisy], "ViewLayer.Combined");
+    EXPECT_EQ(r[sspc::BufferKind::Denoised], "Composite.Combined");
+    EXPECT_EQ(r[sspc::BufferKind::Albedo], "ViewLayer.Denoising Albedo");
+    EXPECT_EQ(r[sspc::BufferKind::Normal], "ViewLayer.Denoising Normal");
+    EXPECT_EQ(r[sspc::BufferKind::Depth], "");       // depth only when wanted (use_depth)
+    EXPECT_EQ(r[sspc::BufferKind::Visibility], "");  // visibility only when wanted
 }
 
 TEST(BlenderPasses, WithNoisyImageNoisyIsNoisyImageAndDenoisedIsCombined) {
@@ -76,8 +76,8 @@ TEST(BlenderPasses, WithNoisyImageNoisyIsNoisyImageAndDenoisedIsCombined) {
     std::string error;
     ASSERT_TRUE(sspc::oiio::resolve_passes(blender_spec(true), "a.exr", "ViewLayer", {}, r, error))
         << error;
-    EXPECT_EQ(r.noisy, "ViewLayer.Noisy Image");
-    EXPECT_EQ(r.denoised, "ViewLayer.Combined");
+    EXPECT_EQ(r[sspc::BufferKind::Noisy], "ViewLayer.Noisy Image");
+    EXPECT_EQ(r[sspc::BufferKind::Denoised], "ViewLayer.Combined");
 }
 
 TEST(BlenderPasses, OverridesAreLookedUpInTheViewLayerThenAsFullNames) {
@@ -85,16 +85,17 @@ TEST(BlenderPasses, OverridesAreLookedUpInTheViewLayerThenAsFullNames) {
     request.noisy_pass = "Combined";
     request.denoised_pass = "Composite.Combined";
     request.visibility_pass = "AO";
-    request.depth = true;
+    request.wanted[size_t(sspc::BufferKind::Depth)] = true;
+    request.wanted[size_t(sspc::BufferKind::Visibility)] = true;
     ResolvedPasses r;
     std::string error;
     ASSERT_TRUE(
         sspc::oiio::resolve_passes(blender_spec(true), "a.exr", "ViewLayer", request, r, error))
         << error;
-    EXPECT_EQ(r.noisy, "ViewLayer.Combined");
-    EXPECT_EQ(r.denoised, "Composite.Combined");
-    EXPECT_EQ(r.visibility, "ViewLayer.AO");
-    EXPECT_EQ(r.depth, "ViewLayer.Denoising Depth");
+    EXPECT_EQ(r[sspc::BufferKind::Noisy], "ViewLayer.Combined");
+    EXPECT_EQ(r[sspc::BufferKind::Denoised], "Composite.Combined");
+    EXPECT_EQ(r[sspc::BufferKind::Visibility], "ViewLayer.AO");
+    EXPECT_EQ(r[sspc::BufferKind::Depth], "ViewLayer.Denoising Depth");
 }
 
 TEST(BlenderPasses, MissingAlbedoIsAnErrorNamingTheFileAndThePass) {
@@ -106,7 +107,9 @@ TEST(BlenderPasses, MissingAlbedoIsAnErrorNamingTheFileAndThePass) {
     EXPECT_FALSE(sspc::oiio::resolve_passes(spec, "seed_a.exr", "ViewLayer", {}, r, error));
     EXPECT_EQ(error,
               "seed_a.exr: no pass 'ViewLayer.Denoising Albedo' (have: Composite.Combined, "
-              "ViewLayer.Combined, ViewLayer.Denoising Normal)");
+              "ViewLayer.Combined, ViewLayer.Denoising Normal); render with the view layer's "
+              "Denoising Data passes, or leave the albedo out (use_albedo off: "
+              "--no-use-albedo)");
 }
 
 TEST(BlenderPasses, UnknownViewLayerAndUnknownOverrideAreErrors) {
@@ -117,6 +120,7 @@ TEST(BlenderPasses, UnknownViewLayerAndUnknownOverrideAreErrors) {
         << error;
     PassRequest request;
     request.visibility_pass = "Shadow";
+    request.wanted[size_t(sspc::BufferKind::Visibility)] = true;
     EXPECT_FALSE(
         sspc::oiio::resolve_passes(blender_spec(false), "a.exr", "ViewLayer", request, r, error));
     EXPECT_NE(error.find("no pass 'ViewLayer.Shadow'"), std::string::npos) << error;

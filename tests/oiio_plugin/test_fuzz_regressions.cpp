@@ -32,7 +32,7 @@ TEST(FuzzRegressions, StringAttributeLargerThanTheFileIsRefusedBeforeOpenExrRead
     EXPECT_NE(problem.find("; the file is damaged or truncated"), std::string::npos) << problem;
 
     ScratchDir dir;
-    const sspc::cli::RunResult r = sspc::test::run_sspc_in_process(
+    const sspc::file_route::RunResult r = sspc::test::run_sspc_in_process(
         std::vector<std::string>{file, file, "-o", dir.file("out.exr")} + fast_options());
     EXPECT_EQ(r.exit_code, 1);
     EXPECT_EQ(r.error.rfind(expected, 0), 0u) << r.error;
@@ -60,7 +60,7 @@ TEST(FuzzRegressions, ChannelListLongerThanDeclaredIsFollowedAsOpenExrReadsIt) {
               0u)
         << problem;
     ScratchDir dir;
-    const sspc::cli::RunResult r = sspc::test::run_sspc_in_process(
+    const sspc::file_route::RunResult r = sspc::test::run_sspc_in_process(
         std::vector<std::string>{file, file, "-o", dir.file("out.exr")} + fast_options());
     EXPECT_EQ(r.exit_code, 1);
     EXPECT_EQ(r.error, problem);

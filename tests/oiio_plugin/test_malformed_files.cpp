@@ -83,7 +83,7 @@ void write_without_channel(const std::string& file, const std::string& drop) {
 void expect_refused(const std::vector<std::string>& args, const ScratchDir& dir,
                     const std::vector<std::string>& expected) {
     const std::vector<std::string> before = dir.entries();
-    const sspc::cli::RunResult r = run_sspc_in_process(
+    const sspc::file_route::RunResult r = run_sspc_in_process(
         args + std::vector<std::string>{"-o", dir.file("out.exr")} + fast_options());
     EXPECT_EQ(r.exit_code, 1) << r.error;
     for (const std::string& part : expected)

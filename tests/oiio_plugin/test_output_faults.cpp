@@ -89,12 +89,12 @@ TEST(OutputFaults, OutputDirectoryRemovedDuringTheRunIsAnErrorNamingIt) {
     fs::create_directory(out_dir);
     const std::string target = out_dir + "/corrected.exr";
     bool removed = false;
-    sspc::cli::RunHooks hooks;
+    sspc::file_route::RunHooks hooks;
     hooks.progress = [&](float, std::string_view) {
         if (!removed) removed = fs::remove_all(out_dir) > 0;  // its temporary file goes with it
         return true;
     };
-    const sspc::cli::RunResult r = sspc::test::run_sspc_in_process(
+    const sspc::file_route::RunResult r = sspc::test::run_sspc_in_process(
         std::vector<std::string>{in.a, in.b, "-o", target} + fast_options(), hooks);
     ASSERT_TRUE(removed);
     EXPECT_EQ(r.exit_code, 1);
@@ -113,12 +113,12 @@ TEST(OutputFaults, OutputDirectoryReplacedDuringTheRunGetsNoFile) {
     fs::create_directory(out_dir);
     const std::string target = out_dir + "/corrected.exr";
     bool replaced = false;
-    sspc::cli::RunHooks hooks;
+    sspc::file_route::RunHooks hooks;
     hooks.progress = [&](float, std::string_view) {
         if (!replaced) replaced = fs::remove_all(out_dir) > 0 && fs::create_directory(out_dir);
         return true;
     };
-    const sspc::cli::RunResult r = sspc::test::run_sspc_in_process(
+    const sspc::file_route::RunResult r = sspc::test::run_sspc_in_process(
         std::vector<std::string>{in.a, in.b, "-o", target} + fast_options(), hooks);
     ASSERT_TRUE(replaced);
     EXPECT_EQ(r.exit_code, 1);
@@ -133,19 +133,19 @@ TEST(OutputFaults, OutputDirectoryReplacedDuringTheRunGetsNoFile) {
 TEST(OutputFaults, WritersThroughTheCheckedProxyReportAFullDevice) {
     const int fd = open("/dev/full", O_WRONLY | O_CLOEXEC);
     if (fd < 0) GTEST_SKIP() << "no /dev/full";
-    sspc::cli::NativeImage image;
+    sspc::file_route::NativeImage image;
     std::string error;
-    ASSERT_TRUE(sspc::cli::read_native_image(sspc::test::example_file("example_A.exr"),
-                                             sspc::oiio::kDefaultMaxPixels, image, error))
+    ASSERT_TRUE(sspc::file_route::read_native_image(sspc::test::example_file("example_A.exr"),
+                                                    sspc::oiio::kDefaultMaxPixels, image, error))
         << error;
-    sspc::cli::CheckedOutputProxy exr(fd, "full.exr");
-    EXPECT_FALSE(sspc::cli::write_native_image(exr, "full.exr", "openexr", image, error));
+    sspc::file_route::CheckedOutputProxy exr(fd, "full.exr");
+    EXPECT_FALSE(sspc::file_route::write_native_image(exr, "full.exr", "openexr", image, error));
     EXPECT_EQ(error.rfind("full.exr: ", 0), 0u) << error;
     EXPECT_NE(error.find("No space left on device"), std::string::npos) << error;
     EXPECT_EQ(exr.error(), "No space left on device");
 
-    sspc::cli::CheckedOutputProxy report(fd, "report.json");
-    EXPECT_FALSE(sspc::cli::write_text_file(report, "report.json", "{}\n", error));
+    sspc::file_route::CheckedOutputProxy report(fd, "report.json");
+    EXPECT_FALSE(sspc::file_route::write_text_file(report, "report.json", "{}\n", error));
     EXPECT_EQ(error, "report.json: cannot write: No space left on device");
     close(fd);
 }

@@ -142,8 +142,8 @@ TEST_F(PostCorrect, ChannelsAreChosenByNameNotByPosition) {
     ASSERT_TRUE(OIIO::ImageBufAlgo::channels(noisy_b, b_->noisy, 4, {3, 2, 1, 0}));
     ASSERT_EQ(noisy_a.spec().channelnames[0], "A");
     PassBuffers a = a_->buffers(), b = b_->buffers();
-    a.noisy = &noisy_a;
-    b.noisy = &noisy_b;
+    a[sspc::BufferKind::Noisy] = &noisy_a;
+    b[sspc::BufferKind::Noisy] = &noisy_b;
     const OIIO::ImageBuf out = sspc::oiio::post_correct(a, b, cheap_options());
     ASSERT_FALSE(out.has_error()) << out.geterror();
     EXPECT_TRUE(same_bits(pixels_of(out), pixels_of(*full_)));
@@ -172,28 +172,28 @@ TEST_F(PostCorrect, HalfInputsAreReadLikeTheirFloatValues) {
 TEST_F(PostCorrect, WrongSizeIsAnErrorNamingTheBuffer) {
     OIIO::ImageBuf small = OIIO::ImageBufAlgo::resize(b_->albedo, "", 0, OIIO::ROI(0, 64, 0, 64));
     PassBuffers b = b_->buffers();
-    b.albedo = &small;
+    b[sspc::BufferKind::Albedo] = &small;
     OIIO::ImageBuf dst;
     EXPECT_FALSE(sspc::oiio::post_correct(dst, a_->buffers(), b, cheap_options()));
-    EXPECT_EQ(dst.geterror(), "post_correct: b.albedo is 64x64+0+0 but a.noisy is 128x128+0+0");
+    EXPECT_EQ(dst.geterror(), "post_correct: albedo_b is 64x64+0+0 but noisy_a is 128x128+0+0");
     EXPECT_FALSE(dst.initialized());
 }
 
 TEST_F(PostCorrect, MissingRequiredBufferIsAnErrorNamingIt) {
     PassBuffers b = b_->buffers();
-    b.denoised = nullptr;
+    b[sspc::BufferKind::Denoised] = nullptr;
     const OIIO::ImageBuf out = sspc::oiio::post_correct(a_->buffers(), b, cheap_options());
     ASSERT_TRUE(out.has_error());
-    EXPECT_EQ(out.geterror(), "post_correct: b.denoised is missing");
+    EXPECT_EQ(out.geterror(), "post_correct: denoised_b is missing");
 }
 
 TEST_F(PostCorrect, FeatureOfOnlyOneHalfIsAnError) {
     PassBuffers b = b_->buffers();
-    b.albedo = nullptr;
+    b[sspc::BufferKind::Albedo] = nullptr;
     const OIIO::ImageBuf out = sspc::oiio::post_correct(a_->buffers(), b, cheap_options());
     ASSERT_TRUE(out.has_error());
     EXPECT_EQ(out.geterror(),
-              "post_correct: a.albedo is given but b.albedo is not: give both halves or neither");
+              "post_correct: albedo_a is given but albedo_b is not: give both halves or neither");
 }
 
 TEST_F(PostCorrect, BadOptionsAreReported) {

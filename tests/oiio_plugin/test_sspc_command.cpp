@@ -527,9 +527,10 @@ namespace {
 TEST_F(SspcOutput, TheReportHoldsTheReferenceFreeEstimatesLabelledAsSuch) {
     std::ifstream in(report_);
     const std::string json((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    EXPECT_NE(json.find("\"estimates\": {\"what\": \"reference-free estimated relMSE of "
-                        "half-budget images"),
-              std::string::npos)
+    const size_t estimates = json.find("\"estimates\": {");
+    EXPECT_NE(
+        json.find("\"what\": \"reference-free estimated relMSE of half-budget images", estimates),
+        std::string::npos)
         << json;
     EXPECT_NE(json.find("\"valid\": true"), std::string::npos);
 }
@@ -564,15 +565,21 @@ TEST(SspcCommand, AutoWithoutRefitKeepsTheHeldOutCorrection) {
 TEST(SspcCommand, TimeBudgetMustBeANonNegativeNumber) {
     const auto r = run_sspc({kSeedA, kSeedB, "-o", "x.exr", "--time-budget", "-1"});
     EXPECT_EQ(r.exit_code, 2);
-    EXPECT_NE(r.err.find("--time-budget needs a number of seconds >= 0 (got '-1')"),
-              std::string::npos)
+    EXPECT_NE(r.err.find("bad option: time_budget must be >= 0 (got -1)"), std::string::npos)
         << r.err;
 }
 
 TEST(SspcCommand, EarlyStoppingWithoutHeldOutIsAUsageErrorNamingTheOption) {
-    const auto r = run_sspc({kSeedA, kSeedB, "-o", "x.exr", "--early-stopping", "3"});
+    const auto r = run_sspc({kSeedA, kSeedB, "-o", "x.exr", "--early-stopping-patience", "3"});
     EXPECT_NE(r.exit_code, 0);
     EXPECT_NE(r.err.find("early_stopping_patience needs held_out"), std::string::npos) << r.err;
+}
+
+TEST(SspcCommand, AFormerSpellingIsAUsageErrorNamingTheNewOne) {
+    const auto r = run_sspc({kSeedA, kSeedB, "-o", "x.exr", "--no-albedo"});
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("unknown option '--no-albedo' (now --no-use-albedo)"), std::string::npos)
+        << r.err;
 }
 
 }  // namespace

@@ -77,18 +77,18 @@ CommandResult run_sspc(const std::vector<std::string>& args) {
     return r;
 }
 
-sspc::cli::RunResult run_sspc_in_process(const std::vector<std::string>& args,
-                                         sspc::cli::RunHooks hooks) {
+sspc::file_route::RunResult run_sspc_in_process(const std::vector<std::string>& args,
+                                                sspc::file_route::RunHooks hooks) {
     std::vector<const char*> argv = {"sspc"};
     for (const std::string& a : args) argv.push_back(a.c_str());
-    sspc::cli::CommandLine cl;
-    sspc::cli::RunResult r;
-    if (!sspc::cli::parse_command_line(int(argv.size()), argv.data(), cl, r.error)) {
-        r.exit_code = sspc::cli::kExitUsage;
+    sspc::file_route::CommandLine cl;
+    sspc::file_route::RunResult r;
+    if (!sspc::file_route::parse_command_line(int(argv.size()), argv.data(), cl, r.error)) {
+        r.exit_code = sspc::file_route::kExitUsage;
         return r;
     }
     if (!hooks.message) hooks.message = [](const std::string&) {};
-    return sspc::cli::run_sspc(cl, hooks);
+    return sspc::file_route::run_sspc(cl.request, hooks);
 }
 
 int start_sspc(const std::vector<std::string>& args, const std::string& dir) {

@@ -28,11 +28,11 @@ struct CommandResult {
 /// Runs sspc with `args` (no shell), waiting for it to finish.
 CommandResult run_sspc(const std::vector<std::string>& args);
 
-/// Runs the command's code with `args` in this process (sspc::cli::run_sspc with RunHooks
+/// Runs the command's code with `args` in this process (sspc::file_route::run_sspc with RunHooks
 /// `hooks`; notes are dropped unless hooks.message is set): no process start, so tests of
 /// many failing runs stay quick. A usage error comes back with exit_code 2 and its message.
-sspc::cli::RunResult run_sspc_in_process(const std::vector<std::string>& args,
-                                         sspc::cli::RunHooks hooks = {});
+sspc::file_route::RunResult run_sspc_in_process(const std::vector<std::string>& args,
+                                                sspc::file_route::RunHooks hooks = {});
 
 /// Starts sspc with `args` in the background; returns its process id (stdout/stderr to files
 /// in `dir`).

@@ -53,7 +53,7 @@ def make_frame(height=32, width=32, channels=3, seed=0, features=True):
 
     def blurred(y):
         padded = np.pad(y, ((1, 1), (1, 1), (0, 0)), mode="edge")
-        out = sum(padded[dy : dy + height, dx : dx + width] for dy in range(3) for dx in range(3))
+        out = sum(padded[dy:dy + height, dx:dx + width] for dy in range(3) for dx in range(3))
         return np.ascontiguousarray(out / 9.0, dtype=np.float32)
 
     ya, yb = noisy(), noisy()
@@ -62,7 +62,8 @@ def make_frame(height=32, width=32, channels=3, seed=0, features=True):
         albedo = np.ascontiguousarray(np.clip(ref * 0.8, 0, 1), dtype=np.float32)
         normal = np.zeros((height, width, 3), np.float32)
         normal[..., 2] = 1.0
-        frame.update(albedo_a=albedo, albedo_b=albedo.copy(), normal_a=normal, normal_b=normal.copy())
+        frame.update(albedo_a=albedo, albedo_b=albedo.copy(), normal_a=normal,
+                     normal_b=normal.copy())
     return frame
 
 

@@ -128,11 +128,19 @@ def test_visibility_and_depth_accept_two_and_three_dimensional_arrays(frame):
     visibility = np.linspace(0, 1, 32 * 32, dtype=np.float32).reshape(32, 32)
     depth = np.full((32, 32, 1), 3.0, np.float32)
     a, report = run(frame, visibility_a=visibility, visibility_b=visibility[..., None],
-                    depth_a=depth, depth_b=depth[..., 0])
+                    depth_a=depth, depth_b=depth[..., 0], use_depth=True)
     assert report["features"] == ["albedo", "normal", "visibility", "depth"]
     b, _ = run(frame, visibility_a=visibility[..., None], visibility_b=visibility,
-               depth_a=depth[..., 0], depth_b=depth)
+               depth_a=depth[..., 0], depth_b=depth, use_depth=True)
     assert np.array_equal(a, b)
+
+
+def test_depth_is_used_only_with_use_depth(frame):
+    depth = np.full((32, 32), 3.0, np.float32)
+    _, default = run(frame, depth_a=depth, depth_b=depth)
+    assert "depth" not in default["features"]
+    _, used = run(frame, depth_a=depth, depth_b=depth, use_depth=True)
+    assert used["features"][-1] == "depth"
 
 
 def test_rectangular_frames_keep_height_and_width(frame):

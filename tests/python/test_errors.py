@@ -57,7 +57,7 @@ def test_missing_and_non_array_inputs_are_type_errors(frame):
 
 
 def test_bad_option_values_are_value_errors_with_the_core_message(frame):
-    expect(ValueError, r"bad option: window must be odd and >= 1 \(got 4\)", frame, window=4)
+    expect(ValueError, r"bad option: window must be odd \(got 4\)", frame, window=4)
     expect(ValueError, r"bad option: patch_size must be in \[8, 1024\] \(got 4\)", frame,
            patch_size=4)
     expect(ValueError, "bad option: threads must be >= 0", frame, threads=-1)

@@ -9,8 +9,12 @@ import sspc
 from conftest import make_frame, run
 
 NAN, INF = np.float32(np.nan), np.float32(np.inf)
-BUFFERS = ["noisy_a", "noisy_b", "denoised_a", "denoised_b", "albedo_a", "albedo_b",
-           "normal_a", "normal_b", "visibility_a", "visibility_b", "depth_a", "depth_b"]
+BUFFERS = [f"{kind['name']}_{half}" for kind in sspc.buffer_kinds() for half in "ab"]
+
+
+def run_every_buffer(frame, **options):
+    """run() with depth on, so that every buffer of the frame is read."""
+    return run(frame, use_depth=True, **options)
 
 
 def full_frame():
@@ -45,7 +49,7 @@ def expect_finite(image, report):
 
 
 def test_a_clean_frame_reports_no_non_finite_input():
-    image, report = run(full_frame())
+    image, report = run_every_buffer(full_frame())
     expect_finite(image, report)
     assert report["non_finite"] == []
 
@@ -54,14 +58,14 @@ def test_a_clean_frame_reports_no_non_finite_input():
 def test_nan_and_inf_in_one_buffer_are_counted_under_its_name(buffer):
     frame = full_frame()
     frame[buffer] = plant(frame[buffer])
-    image, report = run(frame)
+    image, report = run_every_buffer(frame)
     expect_finite(image, report)
     assert non_finite(report) == {buffer: (3, 3)}
 
 
 def test_nan_and_inf_in_every_buffer_at_once():
     frame = {name: plant(array) for name, array in full_frame().items()}
-    image, report = run(frame)
+    image, report = run_every_buffer(frame)
     expect_finite(image, report)
     assert non_finite(report) == {name: (3, 3) for name in BUFFERS}
 
@@ -72,15 +76,15 @@ def test_non_finite_samples_are_replaced_by_zero():
     frame["noisy_a"] = plant(frame["noisy_a"])
     frame["normal_b"] = plant(frame["normal_b"])
     repaired = {k: np.where(np.isfinite(v), v, 0).astype(np.float32) for k, v in frame.items()}
-    image, _ = run(frame)
-    clean, report = run(repaired)
+    image, _ = run_every_buffer(frame)
+    clean, report = run_every_buffer(repaired)
     assert report["non_finite"] == []
     np.testing.assert_array_equal(image, clean)
 
 
 def test_an_all_nan_frame_gives_black():
     frame = {k: np.full_like(v, np.nan) for k, v in full_frame().items()}
-    image, report = run(frame)
+    image, report = run_every_buffer(frame)
     expect_finite(image, report)
     assert (image == 0).all()  # every buffer becomes 0, and g of zeros is 0
     assert non_finite(report) == {name: (frame[name].size, 0) for name in BUFFERS}
@@ -90,7 +94,7 @@ def test_an_all_nan_frame_gives_black():
 def test_non_finite_values_of_converted_dtypes_are_counted(dtype):
     frame = full_frame()
     frame["denoised_b"] = plant(frame["denoised_b"], dtype)
-    image, report = run(frame)
+    image, report = run_every_buffer(frame)
     expect_finite(image, report)
     assert non_finite(report) == {"denoised_b": (3, 3)}
 
@@ -103,7 +107,7 @@ def test_float64_values_beyond_float32_become_inf_and_are_counted():
     noisy[5, 6, 1] = 1e300
     noisy[9, 2, 0] = -1e300
     frame["noisy_b"] = noisy
-    image, report = run(frame)
+    image, report = run_every_buffer(frame)
     expect_finite(image, report)
     assert non_finite(report) == {"noisy_b": (0, 2)}
 
@@ -113,7 +117,7 @@ def test_fireflies_of_1e4_train_to_a_finite_output():
     for name in ("noisy_a", "noisy_b"):
         frame[name][3, 4] = 1e4
         frame[name][20, 17, 1] = 1e4
-    image, report = run(frame)
+    image, report = run_every_buffer(frame)
     expect_finite(image, report)
     assert report["non_finite"] == []
 
@@ -125,6 +129,6 @@ def test_huge_values_in_every_buffer_give_a_finite_untrained_output(value):
     frame = full_frame()
     for name in BUFFERS:
         frame[name].reshape(-1)[[11, 500]] = np.float32(value)
-    image, report = run(frame, epochs=0, warmup_step=False)
+    image, report = run_every_buffer(frame, epochs=0, warmup_step=False)
     assert np.isfinite(image).all() and (image >= 0).all()
     assert report["non_finite"] == []

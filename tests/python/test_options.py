@@ -36,7 +36,7 @@ def test_preset_with_overrides_and_attribute_changes():
     assert (o.preset, o.epochs, o.window, o.hidden_layers) == ("fast", 2, 11, 4)
     assert o.setting == "B" and o.seed == 2**64 - 1 and o.learning_rate_scale == 0.02
     o.window = 4  # accepted here, refused when used
-    with pytest.raises(ValueError, match=r"bad option: window must be odd and >= 1 \(got 4\)"):
+    with pytest.raises(ValueError, match=r"bad option: window must be odd \(got 4\)"):
         o.validate()
     o.window = 7
     o.validate()

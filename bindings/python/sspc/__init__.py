@@ -14,6 +14,8 @@ the denoiser's bias; no reference and no pre-trained weights.
 correct()        NumPy arrays in, a corrected H x W x 3 float32 array and a report dict out
 correct_files()  the `sspc` command's file route (Blender multilayer EXRs) in-process
 Options          every option; presets() lists the presets, preset(name) gives one
+option_table()   every option's name, type, range and doc (request_fields(), buffer_kinds():
+                 correct_files()' other keywords and the kinds of image)
 metrics          relmse(), mse(), psnr(), smape() of the core
 Cancelled        raised when a progress callback returned False
 """
@@ -23,19 +25,25 @@ from ._sspc import (
     Cancelled,
     Options,
     __version__,
+    buffer_kinds,
     correct,
     correct_files,
+    option_table,
     preset,
     presets,
+    request_fields,
 )
 
 __all__ = [
     "Cancelled",
     "Options",
     "__version__",
+    "buffer_kinds",
     "correct",
     "correct_files",
     "metrics",
+    "option_table",
     "preset",
     "presets",
+    "request_fields",
 ]

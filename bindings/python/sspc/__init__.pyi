@@ -19,55 +19,60 @@ class Cancelled(Exception):
 class Options:
     """Every knob of the post-correction; the defaults are the paper's ("paper" preset)."""
 
-    setting: str
-    """Combination function "A".."D" (D: the paper's)."""
+    # <generated option attributes>
+    setting: Setting
+    """Combination function A..D (D: the paper's Eq. 2 with cross-bilateral weights; A: Eq.
+    1 without weights; B: Eq. 1 with weights; C: Eq. 2 without weights)."""
     window: int
-    """Combination window side (odd, 1..63)."""
+    """Combination window side in pixels, odd."""
     epochs: int
-    """Passes over the shuffled patch list (>= 0)."""
+    """Passes over the shuffled patch list."""
     patch_size: int
-    """Training patch side (8..1024)."""
+    """Training patch side in pixels."""
     patch_stride: int
-    """Training patch grid spacing (>= 1)."""
+    """Spacing of the training patch grid in pixels."""
     batch_size: int
-    """Patches per Adam step (>= 1)."""
+    """Patches per Adam step."""
     hidden_layers: int
-    """3x3 conv + ReLU layers before the output conv (0..64)."""
+    """3x3 conv + ReLU layers before the output conv."""
     hidden_width: int
-    """Filters per hidden layer (1..256; multiples of 8 are fastest)."""
+    """Filters per hidden layer (multiples of 8 are fastest; 16: the paper)."""
     warmup_step: bool
     """The official script's extra first Adam step on 16 random patches."""
     learning_rate_scale: float
-    """lr = scale * sqrt(mean((yA - yB)^2 / 4))."""
+    """Lr = scale * sqrt(mean((yA - yB)^2 / 4))."""
     seed: int
     """Seed of the network initialisation and the patch shuffling."""
     threads: int
     """Worker threads (0: all cores)."""
     deterministic: bool
-    """Output independent of the thread count (costs some speed)."""
+    """The same bits whatever the thread count (fixed-order reductions; a little slower)."""
     use_albedo: bool
-    """Use the albedo buffers when given (False: leave them out of the model)."""
+    """Use the albedo buffers (Denoising Albedo)."""
     use_normal: bool
-    """Use the normal buffers when given."""
+    """Use the normal buffers (Denoising Normal)."""
     use_visibility: bool
-    """Use the visibility buffers when given."""
+    """Use the visibility buffers when given (e.g. AO)."""
     use_depth: bool
-    """Use the depth buffers when given."""
+    """Use the depth buffers (Denoising Depth) as a network input."""
     held_out: bool
-    """Two networks on a checkerboard of tiles, each correcting the tiles it never saw."""
+    """Train two networks on a checkerboard of patch-size tiles, each correcting the tiles
+    it never saw (unbiased error estimates)."""
     early_stopping_patience: int
-    """With held_out: epochs without a lower held-out estimate before stopping (0: never)."""
+    """With held_out: stop after this many epochs without a lower held-out estimate (0:
+    never)."""
     safety_net: bool
-    """Blend tiles back towards the denoised image where that lowers the estimated error."""
+    """Blend each tile back towards the denoised image where that lowers the estimated
+    error."""
     safety_tile: int
     """Tile side of the safety net."""
     auto_select: bool
-    """Choose window, network size and features by the held-out estimate (preset 'auto')."""
+    """Choose window, network size and features per frame by the held-out estimate."""
     refit: bool
-    """With auto_select: train the chosen model once more on every tile and output that
-    (in-sample estimates); False keeps the held-out networks' output."""
+    """With auto_select: train the chosen model again on every tile and output that."""
     time_budget: float
     """Seconds auto_select may spend (0: no limit)."""
+    # </generated>
     @property
     def preset(self) -> str:
         """The preset these options started from."""
@@ -75,6 +80,7 @@ class Options:
         self,
         preset: str = "paper",
         *,
+        # <generated option keywords>
         setting: Setting = ...,
         window: int = ...,
         epochs: int = ...,
@@ -99,6 +105,7 @@ class Options:
         auto_select: bool = ...,
         refit: bool = ...,
         time_budget: float = ...,
+        # </generated>
     ) -> None:
         """Options of `preset` with overrides (TypeError: bad name or type; ValueError: bad value)."""
     def validate(self) -> None:
@@ -116,7 +123,17 @@ def presets() -> dict[str, str]:
 def preset(name: str) -> Options:
     """The Options of preset `name` (ValueError for an unknown name)."""
 
+def option_table() -> list[dict[str, Any]]:
+    """Every option: {"name", "type", "min", "max", "doc"}, in the order of Options."""
+
+def request_fields() -> list[dict[str, Any]]:
+    """correct_files()' keywords besides options and files: {"name", "type", "section", "doc"}."""
+
+def buffer_kinds() -> list[dict[str, Any]]:
+    """The kinds of image of one half: {"name", "required", "channels"}."""
+
 def correct(
+    # <generated correct images>
     noisy_a: npt.ArrayLike,
     noisy_b: npt.ArrayLike,
     denoised_a: npt.ArrayLike,
@@ -130,9 +147,11 @@ def correct(
     visibility_b: Optional[npt.ArrayLike] = None,
     depth_a: Optional[npt.ArrayLike] = None,
     depth_b: Optional[npt.ArrayLike] = None,
+    # </generated>
     preset: str = "paper",
     options: Optional[Options] = None,
     progress: Optional[ProgressCallback] = None,
+    # <generated correct options>
     setting: Setting = ...,
     window: int = ...,
     epochs: int = ...,
@@ -157,6 +176,7 @@ def correct(
     auto_select: bool = ...,
     refit: bool = ...,
     time_budget: float = ...,
+    # </generated>
     halves: bool = False,
 ) -> Any:
     """Post-corrects one frame from its two halves; returns (H x W x 3 float32, report), and
@@ -175,6 +195,7 @@ def correct_files(
     preset: str = "paper",
     options: Optional[Options] = None,
     progress: Optional[ProgressCallback] = None,
+    # <generated correct_files options>
     setting: Setting = ...,
     window: int = ...,
     epochs: int = ...,
@@ -188,11 +209,24 @@ def correct_files(
     seed: int = ...,
     threads: int = ...,
     deterministic: bool = ...,
+    use_albedo: bool = ...,
+    use_normal: bool = ...,
+    use_visibility: bool = ...,
+    use_depth: bool = ...,
+    held_out: bool = ...,
+    early_stopping_patience: int = ...,
+    safety_net: bool = ...,
+    safety_tile: int = ...,
+    auto_select: bool = ...,
+    refit: bool = ...,
+    time_budget: float = ...,
+    verbose: bool = False,
+    quiet: bool = False,
+    max_pixels: int = ...,
     view_layer: Optional[str] = None,
     noisy_pass: Optional[str] = None,
     denoised_pass: Optional[str] = None,
     visibility_pass: Optional[str] = None,
-    use_depth: bool = False,
     replace_combined: bool = False,
     overwrite_input: bool = False,
     reference: Optional[PathLike] = None,
@@ -201,19 +235,19 @@ def correct_files(
     preview: Optional[PathLike] = None,
     preview_display: Optional[str] = None,
     preview_view: Optional[str] = None,
-    verbose: bool = False,
     noisy_a: Optional[PathLike] = None,
-    denoised_a: Optional[PathLike] = None,
-    albedo_a: Optional[PathLike] = None,
-    normal_a: Optional[PathLike] = None,
-    visibility_a: Optional[PathLike] = None,
-    depth_a: Optional[PathLike] = None,
     noisy_b: Optional[PathLike] = None,
+    denoised_a: Optional[PathLike] = None,
     denoised_b: Optional[PathLike] = None,
+    albedo_a: Optional[PathLike] = None,
     albedo_b: Optional[PathLike] = None,
+    normal_a: Optional[PathLike] = None,
     normal_b: Optional[PathLike] = None,
+    visibility_a: Optional[PathLike] = None,
     visibility_b: Optional[PathLike] = None,
+    depth_a: Optional[PathLike] = None,
     depth_b: Optional[PathLike] = None,
+    # </generated>
 ) -> dict[str, Any]:
     """The `sspc` command's file route in-process (same passes, atomic write, same output).
 
@@ -225,9 +259,12 @@ __all__ = [
     "Cancelled",
     "Options",
     "__version__",
+    "buffer_kinds",
     "correct",
     "correct_files",
     "metrics",
+    "option_table",
     "preset",
     "presets",
+    "request_fields",
 ]

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "sspc/buffer_kind.hpp"
 #include "sspc/image_view.hpp"
 
 namespace sspc {
@@ -49,6 +50,11 @@ enum Plane : int {
     kPlaneCount
 };
 
+/// The first plane of a kind (its channels' planes follow in order).
+Plane first_plane(BufferKind kind);
+/// The buffer a plane is copied from (channel p - first_plane() of it).
+BufferKind plane_source(Plane p);
+
 /// A rectangle of pixels in image coordinates; x and y may be negative and the rectangle may
 /// extend past the image (training patches do; they read through the mirror rule).
 struct Region {
@@ -77,12 +83,10 @@ class HalfFrame {
 
     HalfFrame() = default;
 
-    /// Copies the views (all of the image's size; absent optional views are skipped) over
-    /// `domain`, which must contain the image. Colour views need >= 3 channels, albedo and
-    /// normal >= 3, visibility and depth >= 1 (the first channel is used).
-    HalfFrame(const ImageView& noisy, const ImageView& denoised, const ImageView& albedo,
-              const ImageView& normal, const ImageView& visibility, const ImageView& depth,
-              const Region& domain);
+    /// Copies the views of one half, by kind (all of the image's size; absent optional views
+    /// are skipped) over `domain`, which must contain the image. Each view needs
+    /// buffer_kind_channels() channels; of visibility and depth the first is used.
+    HalfFrame(const std::array<ImageView, kBufferKinds>& views, const Region& domain);
 
     int width() const { return width_; }    ///< image width
     int height() const { return height_; }  ///< image height
@@ -98,7 +102,7 @@ class HalfFrame {
     }
     bool has(Plane p) const { return offset_[p] >= 0; }
 
-    /// Non-finite samples replaced on load, per source buffer ("noisy", "denoised", ...).
+    /// Non-finite samples replaced on load, per plane.
     long long nan_count(Plane p) const { return nan_[p]; }
     long long inf_count(Plane p) const { return inf_[p]; }
 

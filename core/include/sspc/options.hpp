@@ -7,6 +7,8 @@
 #include <string_view>
 #include <vector>
 
+#include "sspc/buffer_kind.hpp"
+
 namespace sspc {
 
 /// The four combination functions of the supplementary's ablation.
@@ -32,10 +34,13 @@ struct Options {
     /// network's weight gradients). Costs some speed; see benchmarks/RESULTS.md.
     bool deterministic = false;
 
-    /// Leave a feature out even when the inputs give it: its weight term, slope and network
-    /// channels go, as if the buffer were missing (`auto` does this where a feature does not
-    /// lower the estimated error, e.g. albedo and normal in volumes).
-    bool use_albedo = true, use_normal = true, use_visibility = true, use_depth = true;
+    /// false leaves a feature out even when the inputs give it: its weight term, slope and
+    /// network channels go, as if the buffer were missing (`auto` does this where a feature
+    /// does not lower the estimated error, e.g. albedo and normal in volumes). The file route
+    /// loads a feature's pass only when its switch is on. Depth is off by default: the paper's
+    /// model has no depth input.
+    bool use_albedo = true, use_normal = true, use_visibility = true;
+    bool use_depth = false;
 
     /// Held-out training: the image is cut into patch_size² tiles (the patch grid at stride
     /// patch_size; patch_stride is ignored) coloured like a checkerboard. Two networks train,
@@ -67,6 +72,10 @@ struct Options {
     double time_budget = 0.0;
     std::string preset = "paper";  ///< the preset these options started from (for reports)
 };
+
+/// Whether `options` use buffers of `kind` when a frame gives them: noisy and denoised always,
+/// the features by their use_* switch.
+bool uses(const Options& options, BufferKind kind);
 
 /// Names of the presets: the fixed ones fastest first, then `auto`.
 std::vector<std::string> preset_names();

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "sspc/options.hpp"
+#include "sspc/record.hpp"
 
 namespace sspc {
 
@@ -70,8 +71,11 @@ struct Report {
     int safety_net_tiles = 0, safety_net_corrected = 0, safety_net_denoised = 0;
     double safety_net_weight = 1.0;
 
-    /// The report as a JSON object (stable keys; used by the CLI, Python and Blender).
-    std::string to_json() const;
+    /// The report as a record (stable keys; the CLI's JSON, Python's dict and Blender's
+    /// summary are made from it).
+    Record to_record() const;
+    /// to_record() as JSON text.
+    std::string to_json() const { return to_record().to_json(); }
 };
 
 }  // namespace sspc

@@ -2,17 +2,20 @@
 // (Back, Hua, Hachisuka, Moon, SIGGRAPH 2022). The one header an application needs.
 //
 //   sspc::Inputs in;
-//   in.noisy_a = sspc::ImageView::interleaved(ya, w, h, 3);   ... (name every image)
+//   in.view(sspc::Half::A, sspc::BufferKind::Noisy) = sspc::ImageView::interleaved(ya, w, h, 3);
+//   ... (name every image)
 //   sspc::Options opt = *sspc::preset("paper");
 //   sspc::Report report;
 //   sspc::Status s = sspc::correct(out_view, in, opt, &report, progress);
 //   if (!s) std::cerr << s.message << "\n";
 #pragma once
 
+#include <array>
 #include <functional>
 #include <string>
 #include <string_view>
 
+#include "sspc/buffer_kind.hpp"
 #include "sspc/image_view.hpp"
 #include "sspc/metrics.hpp"
 #include "sspc/options.hpp"
@@ -24,16 +27,18 @@ namespace sspc {
 const char* version();
 
 /// The images of one frame rendered as two independent halves A and B (two seeds, each half
-/// the sample budget). Colour buffers need >= 3 channels (only RGB is read; alpha ignored).
-/// Feature buffers are optional per kind but must be given for both halves or neither:
-/// a missing kind is removed from the model (its weight term, slope and network inputs).
+/// the sample budget), one view per half and buffer kind. Colour buffers need >= 3 channels
+/// (only RGB is read; alpha ignored); buffer_kind_channels() gives what each kind needs.
+/// Noisy (y) and denoised (z = D(y)) are required; the feature kinds are optional but must
+/// be given for both halves or neither: a missing kind is removed from the model (its weight
+/// term, slope and network inputs), as is one its Options::use_* switch leaves out.
 struct Inputs {
-    ImageView noisy_a, noisy_b;            ///< required: y_A, y_B (RGB)
-    ImageView denoised_a, denoised_b;      ///< required: z_A = D(y_A), z_B = D(y_B) (RGB)
-    ImageView albedo_a, albedo_b;          ///< optional: 3 channels
-    ImageView normal_a, normal_b;          ///< optional: 3 channels (XYZ)
-    ImageView visibility_a, visibility_b;  ///< optional: 1 channel read (e.g. AO)
-    ImageView depth_a, depth_b;            ///< optional: 1 channel; a network input only
+    std::array<std::array<ImageView, kBufferKinds>, 2> views;  ///< [half][kind]
+
+    ImageView& view(Half half, BufferKind kind) { return views[size_t(half)][size_t(kind)]; }
+    const ImageView& view(Half half, BufferKind kind) const {
+        return views[size_t(half)][size_t(kind)];
+    }
 };
 
 /// Outcome of a call. Converts to true on success; `message` names the argument at fault.

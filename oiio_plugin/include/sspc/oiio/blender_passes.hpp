@@ -6,11 +6,13 @@
 
 #include <OpenImageIO/imagebuf.h>
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "sspc/buffer_kind.hpp"
 #include "sspc/oiio/image_size_limit.hpp"
 
 namespace sspc::oiio {
@@ -43,28 +45,28 @@ std::vector<std::string> pass_names(const OIIO::ImageSpec& spec);
 /// rest in file order. Returns an empty list when the file has no such pass.
 std::vector<int> pass_channels(const OIIO::ImageSpec& spec, std::string_view full_pass);
 
-/// What the user asked for; empty strings mean "by Blender's rules".
+/// What the user asked for; empty names mean "by Blender's rules".
 struct PassRequest {
     std::string noisy_pass;       ///< "Noisy Image", or a full name "Other.Combined"
     std::string denoised_pass;    ///< e.g. "Composite.Combined"
-    std::string visibility_pass;  ///< e.g. "AO"; empty: no visibility feature
-    bool noisy = true;            ///< resolve the noisy pass (false: it comes from elsewhere)
-    bool denoised = true;         ///< resolve the denoised pass
-    bool albedo = true;           ///< look for "<VL>.Denoising Albedo" (required when true)
-    bool normal = true;           ///< look for "<VL>.Denoising Normal" (required when true)
-    bool depth = false;           ///< look for "<VL>.Denoising Depth" (required when true)
+    std::string visibility_pass;  ///< e.g. "AO"; the visibility kind needs one
+    /// The kinds to resolve (one taken from elsewhere, e.g. a separate file, is not); a wanted
+    /// feature pass is required. Default: noisy, denoised, albedo, normal.
+    std::array<bool, kBufferKinds> wanted = {true, true, true, true, false, false};
 };
 
-/// The full pass names chosen for one view layer of one file; empty when not used.
+/// The full pass names chosen for one view layer of one file, by kind; "" when not used.
 struct ResolvedPasses {
     std::string view_layer;
-    std::string noisy, denoised, albedo, normal, visibility, depth;
+    std::array<std::string, kBufferKinds> pass;
+
+    const std::string& operator[](BufferKind kind) const { return pass[size_t(kind)]; }
 };
 
 /// Chooses the passes of view layer `view_layer` in `spec` (read from `filename`):
 /// noisy = "<VL>.Noisy Image" when present, else "<VL>.Combined"; denoised = "<VL>.Combined"
 /// when "Noisy Image" is present, else "Composite.Combined"; features "<VL>.Denoising Albedo",
-/// "<VL>.Denoising Normal", "<VL>.Denoising Depth" and "<VL>.<visibility_pass>" as requested.
+/// "<VL>.Denoising Normal", "<VL>.Denoising Depth" and "<VL>.<visibility_pass>" as wanted.
 /// A requested name is looked up as "<VL>.<name>" first, then as a full pass name.
 /// Returns false and sets `error` naming the file and the pass, e.g. "seed_a.exr: no pass
 /// 'ViewLayer.Denoising Albedo' (have: ViewLayer.Combined, ...)".

@@ -7,6 +7,8 @@
 #include <string_view>
 #include <vector>
 
+#include "sspc/buffer_kind.hpp"
+
 namespace sspc::oiio {
 
 /// What a buffer holds, which decides the channel names looked for.
@@ -16,6 +18,13 @@ enum class ChannelRole {
     Scalar,  ///< one channel: R, else Y, else the only/first one (e.g. visibility)
     Depth,   ///< one channel: Z, else Y, else the only/first one
 };
+
+/// The role of each kind of input buffer: Colour for noisy, denoised and albedo, Vector for
+/// the normal, Scalar for visibility, Depth for depth.
+ChannelRole channel_role(BufferKind kind);
+
+/// What a buffer of `role` needs, for error messages: "R, G, B (or one grey channel)".
+std::string_view needed_channels(ChannelRole role);
 
 /// The last component of an OIIO channel name: "ViewLayer.Combined.R" -> "R", "G" -> "G".
 std::string_view channel_suffix(std::string_view channel_name);

@@ -3,17 +3,22 @@
 
 #include <OpenImageIO/imagebuf.h>
 
+#include <array>
+
+#include "sspc/buffer_kind.hpp"
+
 namespace sspc::oiio {
 
-/// Pointers to the caller's buffers of one seed; optional kinds are nullptr. Any pixel type and
-/// channel layout is accepted: channels are chosen by name (see channel_selection.hpp).
+/// Pointers to the caller's buffers of one seed, by kind; absent optional kinds are nullptr.
+/// Noisy and denoised are required. Any pixel type and channel layout is accepted: channels
+/// are chosen by name (channel_role(), channel_selection.hpp): R G B for the colours and
+/// albedo (alpha A of the noisy image is carried over), X Y Z (or R G B) for the normal, one
+/// channel for visibility (e.g. AO's R) and depth (Z).
 struct PassBuffers {
-    const OIIO::ImageBuf* noisy = nullptr;       ///< required: y, R G B (alpha A is carried over)
-    const OIIO::ImageBuf* denoised = nullptr;    ///< required: z = D(y), R G B
-    const OIIO::ImageBuf* albedo = nullptr;      ///< optional: R G B
-    const OIIO::ImageBuf* normal = nullptr;      ///< optional: X Y Z (or R G B)
-    const OIIO::ImageBuf* visibility = nullptr;  ///< optional: one channel (e.g. AO's R)
-    const OIIO::ImageBuf* depth = nullptr;       ///< optional: Z (network input only)
+    std::array<const OIIO::ImageBuf*, kBufferKinds> by_kind{};
+
+    const OIIO::ImageBuf*& operator[](BufferKind kind) { return by_kind[size_t(kind)]; }
+    const OIIO::ImageBuf* operator[](BufferKind kind) const { return by_kind[size_t(kind)]; }
 };
 
 }  // namespace sspc::oiio

@@ -1,0 +1,50 @@
+// Every channel of an image file kept bit for bit in its own pixel format, so that a file can
+// be rewritten with channels added and nothing else changed.
+#pragma once
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace sspc::file_route {
+
+/// Subimage 0 of a file: its spec (channelformats filled for every channel) and one plane of
+/// raw samples per channel.
+struct NativeImage {
+    OIIO::ImageSpec spec;
+    std::vector<std::vector<std::byte>> planes;
+
+    /// Pixels per plane.
+    size_t pixel_count() const;
+    /// The index of channel `name`, or -1.
+    int find_channel(std::string_view name) const;
+    /// The pixel format of channel `c`.
+    OIIO::TypeDesc channel_format(int c) const;
+    /// Adds channel `name` (or replaces it, keeping its position) holding `values` (one float
+    /// per pixel, row by row) converted to `format`. Returns the channel's index.
+    int set_channel(const std::string& name, OIIO::TypeDesc format, const float* values);
+    /// Adds channel `name` (or replaces it) as a bit-exact copy of channel `from` with its
+    /// format. Returns the new channel's index.
+    int copy_channel(int from, const std::string& name);
+};
+
+/// Reads subimage 0 of `filename` without any conversion. Returns false with `error` naming
+/// the file ("a.exr: cannot read pixels: ...") for unreadable, deep or multi-part files and for
+/// data windows of more than `max_pixels` pixels (refused before anything is allocated).
+bool read_native_image(const std::string& filename, std::int64_t max_pixels, NativeImage& out,
+                       std::string& error);
+
+/// Writes `image` through `file` (named `filename`; e.g. a CheckedOutputProxy) with the OIIO
+/// writer `format_name` (e.g. "openexr"), whatever the file name's extension. Returns false
+/// with `error` naming the file on failure, including a failed write the writer itself missed
+/// (an error recorded on `file`).
+bool write_native_image(OIIO::Filesystem::IOProxy& file, const std::string& filename,
+                        const std::string& format_name, const NativeImage& image,
+                        std::string& error);
+
+}  // namespace sspc::file_route

@@ -1,0 +1,62 @@
+#include "progress_bar.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+
+#include "interrupt_guard.hpp"
+
+namespace sspc::file_route {
+
+namespace {
+
+std::string duration_text(double seconds) {
+    const long s = long(seconds + 0.5);
+    char buf[32];
+    if (s >= 3600)
+        std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
+    else
+        std::snprintf(buf, sizeof buf, "%ld:%02ld", s / 60, s % 60);
+    return buf;
+}
+
+}  // namespace
+
+ProgressBar::ProgressBar(bool enabled, std::string label)
+    : enabled_(enabled && isatty(STDERR_FILENO)),
+      label_(std::move(label)),
+      start_(std::chrono::steady_clock::now()) {}
+
+ProgressBar::~ProgressBar() { finish(); }
+
+bool ProgressBar::update(float fraction, std::string_view stage) {
+    if (interrupt_requested()) return false;
+    if (!enabled_) return true;
+    const auto now = std::chrono::steady_clock::now();
+    if (drawn_ && fraction < 1.0f && now - last_draw_ < std::chrono::milliseconds(100)) return true;
+    last_draw_ = now;
+    fraction = std::clamp(fraction, 0.0f, 1.0f);
+    constexpr int kWidth = 30;
+    const int filled = int(fraction * kWidth);
+    std::string bar(size_t(filled), '=');
+    if (filled < kWidth) bar += '>';
+    bar.resize(kWidth, ' ');
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    std::string eta = "ETA --:--";
+    if (fraction > 0.01f) eta = "ETA " + duration_text(elapsed * (1.0 - fraction) / fraction);
+    std::fprintf(stderr, "\r%s [%s] %3d%%  %-14.*s %s\x1b[K", label_.c_str(), bar.c_str(),
+                 int(fraction * 100.0f + 0.5f), int(stage.size()), stage.data(), eta.c_str());
+    std::fflush(stderr);
+    drawn_ = true;
+    return true;
+}
+
+void ProgressBar::finish() {
+    if (!drawn_) return;
+    std::fprintf(stderr, "\r\x1b[K");
+    std::fflush(stderr);
+    drawn_ = false;
+}
+
+}  // namespace sspc::file_route

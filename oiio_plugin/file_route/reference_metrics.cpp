@@ -1,0 +1,70 @@
+#include "reference_metrics.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "sspc/metrics.hpp"
+#include "sspc/oiio/blender_passes.hpp"
+
+namespace sspc::file_route {
+
+ImageMetrics measure(const oiio::FloatPlanes& image, const oiio::FloatPlanes& reference) {
+    const ImageView x = image.view(), ref = reference.view();
+    return {sspc::relmse(x, ref), sspc::psnr(x, ref), sspc::smape(x, ref)};
+}
+
+std::string reference_pass(const OIIO::ImageSpec& spec, std::string_view filename,
+                           std::string_view view_layer, std::string& error) {
+    const std::string combined =
+        view_layer.empty() ? std::string("Combined") : std::string(view_layer) + ".Combined";
+    if (!oiio::pass_channels(spec, combined).empty()) return combined;
+    for (const std::string& pass : oiio::pass_names(spec)) {
+        bool r = false, g = false, b = false;
+        for (int c : oiio::pass_channels(spec, pass)) {
+            const std::string ch = oiio::split_channel_name(spec.channelnames[size_t(c)]).channel;
+            r |= ch == "R";
+            g |= ch == "G";
+            b |= ch == "B";
+        }
+        if (r && g && b) return pass;
+    }
+    error = std::string(filename) + ": no pass '" + combined + "' and no R, G, B channels to " +
+            "compare against";
+    return {};
+}
+
+std::string metrics_table(const LayerMetrics& m) {
+    std::string out = (m.view_layer.empty() ? std::string() : m.view_layer + " ") + "vs " +
+                      m.reference_file + " (" +
+                      (m.reference_pass.empty() ? "R, G, B" : m.reference_pass) + "):\n";
+    char line[160];
+    std::snprintf(line, sizeof line, "  %-22s %12s %10s %9s\n", "", "relMSE", "PSNR", "SMAPE");
+    out += line;
+    const std::pair<const char*, const ImageMetrics*> rows[] = {
+        {"noisy     (yA+yB)/2", &m.noisy},
+        {"denoised  (zA+zB)/2", &m.denoised},
+        {"corrected (sspc)", &m.corrected}};
+    for (const auto& [name, v] : rows) {
+        std::snprintf(line, sizeof line, "  %-22s %12.6g %7.3f dB %9.6f\n", name, v->relmse,
+                      v->psnr, v->smape);
+        out += line;
+    }
+    return out;
+}
+
+sspc::Record metrics_record(const LayerMetrics& m) {
+    auto image = [](const ImageMetrics& v) {
+        return sspc::Record::object()
+            .set("relmse", v.relmse)
+            .set("psnr", v.psnr)
+            .set("smape", v.smape);
+    };
+    return sspc::Record::object()
+        .set("reference", m.reference_file)
+        .set("reference_pass", m.reference_pass)
+        .set("noisy", image(m.noisy))
+        .set("denoised", image(m.denoised))
+        .set("corrected", image(m.corrected));
+}
+
+}  // namespace sspc::file_route

@@ -1,0 +1,42 @@
+// The file route's colour management, behind one interface: the inputs' colour space to
+// scene-linear and back (colorspace) and the preview's view transform (preview). Built with
+// OpenColorIO (request_colour.cpp) it does both; built without (request_colour_none.cpp) a
+// request that needs it is refused. CMake picks the implementation.
+#pragma once
+
+#include <OpenImageIO/imagebuf.h>
+
+#include <memory>
+#include <string>
+
+#include "file_request.hpp"
+
+namespace sspc::file_route {
+
+class RequestColour {
+  public:
+    RequestColour();
+    ~RequestColour();
+
+    /// Whether this build has OpenColorIO.
+    static bool available();
+
+    /// Loads the config when `request` names a colour space or a preview, and checks both
+    /// (the display and view default to the config's). Returns "" or the problem; `config` is
+    /// set to the file the config came from ("" when none was needed).
+    std::string prepare(const FileRequest& request, std::string& config);
+
+    /// Converts R G B of `buf` from the request's colour space to scene-linear (to_linear) or
+    /// back (from_linear) in place; nothing without a colour space. Returns "" or the problem.
+    std::string to_linear(OIIO::ImageBuf& buf) const;
+    std::string from_linear(OIIO::ImageBuf& buf) const;
+
+    /// Applies the preview's view transform to R G B of `buf` (scene-linear) in place.
+    std::string to_display(OIIO::ImageBuf& buf) const;
+
+  private:
+    struct State;
+    std::unique_ptr<State> state_;
+};
+
+}  // namespace sspc::file_route

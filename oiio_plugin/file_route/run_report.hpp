@@ -1,0 +1,24 @@
+// The run's report: the engine's report of each view layer plus where its inputs came from
+// and the metrics (the --report file, and what sspc.correct_files() returns).
+#pragma once
+
+#include <OpenImageIO/filesystem.h>
+
+#include <string>
+#include <vector>
+
+#include "layer_outcome.hpp"
+#include "sspc/record.hpp"
+
+namespace sspc::file_route {
+
+/// {"sspc_version": ..., "output": ..., "view_layers": [L, ...]} where each L is the engine's
+/// Report::to_record() with "view_layer", "inputs" and (with a reference) "metrics" added.
+sspc::Record run_report(const std::string& output, const std::vector<LayerOutcome>& layers);
+
+/// Writes `text` through `file` (the file `path`, e.g. a CheckedOutputProxy). Returns false
+/// with `error` naming the file on failure.
+bool write_text_file(OIIO::Filesystem::IOProxy& file, const std::string& path,
+                     const std::string& text, std::string& error);
+
+}  // namespace sspc::file_route

@@ -1,0 +1,446 @@
+#include "sspc_command.hpp"
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "atomic_output_file.hpp"
+#include "checked_output_proxy.hpp"
+#include "corrected_output.hpp"
+#include "frame_inputs.hpp"
+#include "interrupt_guard.hpp"
+#include "layer_outcome.hpp"
+#include "native_image.hpp"
+#include "preview_image.hpp"
+#include "progress_bar.hpp"
+#include "reference_metrics.hpp"
+#include "request_colour.hpp"
+#include "run_report.hpp"
+#include "sspc/oiio/blender_passes.hpp"
+#include "sspc/oiio/channel_selection.hpp"
+#include "sspc/oiio/float_planes.hpp"
+#include "sspc/oiio/post_correct.hpp"
+#include "sspc/sspc.hpp"
+
+namespace sspc::file_route {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Everything the stages of one run share, filled stage by stage.
+struct Run {
+    const FileRequest& request;
+    const RunHooks& hooks;
+    AtomicOutputFile output_file, report_file, preview_file;
+    RequestColour colour;
+    std::array<OIIO::ImageSpec, 2> seed_specs;  // when there are seed files
+    std::string base_name;                      // seed A (or the separate noisy_a)
+    NativeImage base;                           // its channels and metadata: the output's base
+    OIIO::ImageSpec reference_spec;
+    std::vector<std::string> layers;
+    std::vector<LayerInputs> inputs;            // per layer
+    std::vector<oiio::FloatPlanes> references;  // per layer, with a reference
+    std::vector<std::string> reference_passes;  // per layer, with a reference
+    std::vector<LayerOutcome> outcomes;         // per layer
+    bool cancelled = false;                     // RunHooks::progress said stop
+    RunResult result;
+
+    bool have_seeds() const { return request.seeds.size() == 2; }
+};
+
+RunResult failed(const std::string& message, int code = kExitError) {
+    RunResult r;
+    r.exit_code = code;
+    r.error = message;
+    return r;
+}
+
+// Notes go to stderr (or the message hook) unless -q; details only with -v.
+void say(const RunHooks& hooks, const std::string& text) {
+    if (hooks.message)
+        hooks.message(text);
+    else
+        std::fprintf(stderr, "sspc: %s\n", text.c_str());
+}
+void note(const Run& run, const std::string& text) {
+    if (!run.request.quiet) say(run.hooks, text);
+}
+void detail(const Run& run, const std::string& text) {
+    if (run.request.verbose) say(run.hooks, text);
+}
+
+// One line with the report's reference-free estimates, labelled as estimates.
+std::string estimate_text(const sspc::Report& r) {
+    const sspc::ErrorEstimates& e = r.estimates;
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "estimated relMSE per half, no reference (%s): noisy %.4g, denoised %.4g, "
+                  "corrected %.4g, output %.4g",
+                  e.held_out ? "held out" : "in-sample, optimistic for the correction", e.noisy,
+                  e.denoised, e.corrected, e.output);
+    std::string s = text;
+    if (r.safety_net_tiles > 0)
+        s += "; safety net: " + std::to_string(r.safety_net_denoised) + " of " +
+             std::to_string(r.safety_net_tiles) + " tiles back to the denoised image";
+    return s;
+}
+
+bool same_file(const std::string& a, const std::string& b) {
+    std::error_code ec;
+    if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+    return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
+}
+
+std::string lower_extension(const std::string& path) {
+    std::string ext = fs::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
+    return ext;
+}
+
+std::string join(const std::vector<std::string>& parts) {
+    std::string s;
+    for (const std::string& p : parts) s += (s.empty() ? "" : ", ") + p;
+    return s;
+}
+
+std::string layer_label(const std::string& view_layer) {
+    return view_layer.empty() ? std::string("sspc") : view_layer;
+}
+
+// The outputs of the request with the option that names each.
+std::vector<std::pair<std::string, std::string>> named_outputs(const FileRequest& r) {
+    std::vector<std::pair<std::string, std::string>> outputs = {{"-o", r.output}};
+    if (!r.report.empty()) outputs.emplace_back("--report", r.report);
+    if (!r.preview.empty()) outputs.emplace_back("--preview", r.preview);
+    return outputs;
+}
+
+// The combinations of fields that cannot work; "" when they are consistent.
+std::string check_request(const FileRequest& r) {
+    const bool separate_only = r.seeds.empty();
+    auto separate = [&](Half h, BufferKind k) { return !r.separate_file(h, k).empty(); };
+    if (!separate_only && r.seeds.size() != 2)
+        return "give two seed files (SEED_A.exr SEED_B.exr), got " + std::to_string(r.seeds.size());
+    if (separate_only &&
+        !(separate(Half::A, BufferKind::Noisy) && separate(Half::A, BufferKind::Denoised) &&
+          separate(Half::B, BufferKind::Noisy) && separate(Half::B, BufferKind::Denoised)))
+        return "give SEED_A.exr SEED_B.exr, or at least --noisy-a, --denoised-a, --noisy-b "
+               "and --denoised-b";
+    if (r.output.empty()) return "no output: give -o OUT.exr";
+    if (lower_extension(r.output) != ".exr")
+        return r.output + ": the output is an OpenEXR file; name it *.exr";
+    if (separate_only && r.view_layer == "all") return "--view-layer all needs seed files";
+    if (separate_only && r.replace_combined) return "--replace-combined needs seed files";
+    if (!RequestColour::available() && (!r.colorspace.empty() || !r.preview.empty()))
+        return "this sspc was built without OpenColorIO: no --colorspace or --preview";
+    const auto outputs = named_outputs(r);
+    for (const auto& [option, path] : outputs) {
+        if (r.overwrite_input) break;
+        for (const std::string& input : r.input_files())
+            if (same_file(path, input))
+                return option + " " + path +
+                       " is also an input; refusing to overwrite it "
+                       "(--overwrite-input allows it)";
+    }
+    for (size_t i = 0; i < outputs.size(); ++i)
+        for (size_t j = i + 1; j < outputs.size(); ++j)
+            if (same_file(outputs[i].second, outputs[j].second))
+                return outputs[i].first + " and " + outputs[j].first + " name the same file";
+    return {};
+}
+
+// The RGB of a loaded colour buffer as float planes.
+bool rgb_planes(const OIIO::ImageBuf& buf, oiio::FloatPlanes& out, std::string& error) {
+    return oiio::read_float_planes(
+        buf, oiio::select_channels(buf.spec(), oiio::ChannelRole::Colour), out, error);
+}
+
+// Stage: the outputs are reserved first, so an unwritable place fails before any long work;
+// then the colour management the request needs.
+std::string reserve_outputs(Run& run) {
+    const FileRequest& r = run.request;
+    std::string error;
+    if (!run.output_file.reserve(r.output, error)) return error;
+    if (!r.report.empty() && !run.report_file.reserve(r.report, error)) return error;
+    if (!r.preview.empty() && !run.preview_file.reserve(r.preview, error)) return error;
+    std::string config;
+    if (std::string m = run.colour.prepare(r, config); !m.empty()) return m;
+    if (!config.empty()) detail(run, "OpenColorIO config: " + config);
+    return {};
+}
+
+// Stage: every file must be readable and of one size before pixels are read; then the view
+// layers to correct: --view-layer NAME or all, else the first (with a note when the file has
+// several).
+std::string read_headers(Run& run) {
+    const FileRequest& r = run.request;
+    std::string error;
+    if (run.have_seeds())
+        for (size_t h = 0; h < 2; ++h)
+            if (!read_exr_header(r.seeds[h], r.max_pixels, run.seed_specs[h], error)) return error;
+    run.base_name = run.have_seeds() ? r.seeds[0] : r.separate_file(Half::A, BufferKind::Noisy);
+    if (!read_native_image(run.base_name, r.max_pixels, run.base, error)) return error;
+    if (run.have_seeds())
+        if (std::string m =
+                window_mismatch(run.seed_specs[1], r.seeds[1], run.base.spec, run.base_name);
+            !m.empty())
+            return m;
+    if (!r.reference.empty()) {
+        std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(r.reference);
+        if (!in) return r.reference + ": cannot read: " + OIIO::geterror();
+        run.reference_spec = in->spec();
+        if (std::string m =
+                window_mismatch(run.reference_spec, r.reference, run.base.spec, run.base_name);
+            !m.empty())
+            return m;
+    }
+    const OIIO::ImageSpec& spec = run.base.spec;
+    detail(run, run.base_name + ": " + std::to_string(spec.width) + "x" +
+                    std::to_string(spec.height) + ", " + std::to_string(spec.nchannels) +
+                    " channels");
+
+    if (!run.have_seeds()) {  // separate files: at most the name given for the SSPC pass
+        run.layers = {r.view_layer};
+        return {};
+    }
+    const std::vector<std::string> all = oiio::view_layers(run.seed_specs[0]);
+    if (all.empty())
+        return r.seeds[0] + ": no view layers (channels: " + oiio::channel_list(run.seed_specs[0]) +
+               "); not a Blender multilayer EXR: give passes with --noisy-a etc.";
+    if (r.view_layer == "all") {
+        run.layers = all;
+    } else if (!r.view_layer.empty()) {
+        run.layers = {r.view_layer};
+    } else {
+        run.layers = {all[0]};
+        if (all.size() > 1)
+            note(run, "correcting view layer '" + all[0] + "' of " + join(all) +
+                          " (--view-layer NAME or all chooses)");
+    }
+    return {};
+}
+
+// Stage: every layer's inputs, loaded, checked and in scene-linear before the first
+// correction starts.
+std::string load_inputs(Run& run) {
+    const FileRequest& r = run.request;
+    std::string error;
+    run.inputs.resize(run.layers.size());
+    int composite_users = 0;
+    for (size_t i = 0; i < run.layers.size(); ++i) {
+        LayerInputs& in = run.inputs[i];
+        if (!load_layer_inputs(r, run.seed_specs, run.layers[i], run.base.spec, run.base_name, in,
+                               error))
+            return error;
+        if (r.replace_combined)
+            if (std::string m = check_replace_combined(run.base, run.base_name, run.layers[i],
+                                                       in.noisy_pass_in_base);
+                !m.empty())
+                return m;
+        if (in.source(Half::A, BufferKind::Denoised).ends_with(": Composite.Combined"))
+            ++composite_users;
+        for (BufferKind k : kAllBufferKinds)
+            for (Half h : kBothHalves)
+                if (in.has(h, k))
+                    detail(run, layer_label(run.layers[i]) + ": " + buffer_name(h, k) + " = " +
+                                    in.source(h, k));
+        // The colours (not the normal, visibility or depth) to scene-linear.
+        for (BufferKind k : {BufferKind::Noisy, BufferKind::Denoised, BufferKind::Albedo})
+            for (Half h : kBothHalves)
+                if (in.has(h, k))
+                    if (std::string m = run.colour.to_linear(in.buffer(h, k)); !m.empty())
+                        return in.source(h, k) + ": " + m;
+    }
+    if (composite_users > 1)
+        note(run, "warning: several view layers use Composite.Combined as their denoised image");
+    return {};
+}
+
+// Stage: the reference of each layer, in scene-linear (with --reference).
+std::string load_references(Run& run) {
+    const FileRequest& r = run.request;
+    run.references.resize(run.layers.size());
+    run.reference_passes.resize(run.layers.size());
+    if (r.reference.empty()) return {};
+    std::string error;
+    for (size_t i = 0; i < run.layers.size(); ++i) {
+        run.reference_passes[i] =
+            reference_pass(run.reference_spec, r.reference, run.layers[i], error);
+        if (run.reference_passes[i].empty()) return error;
+        OIIO::ImageBuf ref = oiio::load_pass(r.reference, run.reference_passes[i], r.max_pixels);
+        if (ref.has_error()) return ref.geterror();
+        if (std::string m = run.colour.to_linear(ref); !m.empty()) return r.reference + ": " + m;
+        if (!rgb_planes(ref, run.references[i], error))
+            return r.reference + ": " + run.reference_passes[i] + ": " + error;
+    }
+    return {};
+}
+
+// Fills the scene-linear images and the metrics of `o` from its inputs and result.
+bool measure_layer(const LayerInputs& in, const oiio::FloatPlanes& reference,
+                   const std::string& reference_file, const std::string& reference_pass,
+                   LayerOutcome& o, std::string& error) {
+    oiio::FloatPlanes ya, yb, za, zb;
+    const oiio::PassBuffers a = in.half(Half::A), b = in.half(Half::B);
+    if (!rgb_planes(*a[BufferKind::Noisy], ya, error) ||
+        !rgb_planes(*b[BufferKind::Noisy], yb, error) ||
+        !rgb_planes(*a[BufferKind::Denoised], za, error) ||
+        !rgb_planes(*b[BufferKind::Denoised], zb, error) ||
+        !oiio::read_float_planes(o.corrected, {0, 1, 2}, o.corrected_linear, error))
+        return false;
+    o.noisy_mean = oiio::mean_of(ya, yb);
+    o.denoised_mean = oiio::mean_of(za, zb);
+    o.reference = reference;
+    if (reference_file.empty()) return true;
+    LayerMetrics m;
+    m.view_layer = o.view_layer;
+    m.reference_file = reference_file;
+    m.reference_pass = reference_pass;
+    m.noisy = measure(o.noisy_mean, o.reference);
+    m.denoised = measure(o.denoised_mean, o.reference);
+    m.corrected = measure(o.corrected_linear, o.reference);
+    o.metrics = m;
+    return true;
+}
+
+// Corrects layer `i` into run.outcomes[i]; "" or the problem (run.cancelled when stopped).
+std::string correct_layer(Run& run, size_t i) {
+    const FileRequest& r = run.request;
+    const LayerInputs& in = run.inputs[i];
+    LayerOutcome& o = run.outcomes[i];
+    const std::string& layer = run.layers[i];
+    o.view_layer = layer;
+    o.noisy_pass_in_base = in.noisy_pass_in_base;
+    for (BufferKind k : kAllBufferKinds)
+        for (Half h : kBothHalves)
+            if (in.has(h, k)) o.sources.emplace_back(buffer_name(h, k), in.source(h, k));
+    ProgressBar bar(!r.quiet && !run.hooks.progress, layer_label(layer));
+    const std::string stage_prefix = run.layers.size() > 1 ? layer + ": " : "";
+    auto progress = [&](float fraction, std::string_view stage) {
+        if (!run.hooks.progress) return bar.update(fraction, stage);
+        const float overall = (float(i) + fraction) / float(run.layers.size());
+        if (interrupt_requested() ||
+            !run.hooks.progress(overall, stage_prefix + std::string(stage)))
+            run.cancelled = true;
+        return !run.cancelled;
+    };
+    const bool ok = oiio::post_correct(o.corrected, in.half(Half::A), in.half(Half::B), r.options,
+                                       &o.report, progress);
+    bar.finish();
+    if (!ok && !run.cancelled && !interrupt_requested())
+        return (layer.empty() ? "" : layer + ": ") + o.corrected.geterror();
+    if (!ok || run.cancelled) return "cancelled";  // even when it came with the final "done"
+    char seconds[32];
+    std::snprintf(seconds, sizeof seconds, "%.2f", o.report.total_seconds);
+    detail(run, layer_label(layer) + ": corrected in " + seconds +
+                    " s (features: " + join(o.report.features) + "; " +
+                    std::to_string(o.report.adam_steps) + " Adam steps; " +
+                    std::to_string(o.report.threads) + " threads, " + o.report.simd_target + ")");
+    note(run, layer_label(layer) + ": " + estimate_text(o.report));
+    if (!o.report.selection.empty())
+        note(run, layer_label(layer) + ": auto chose " + o.report.selection);
+    std::string error;
+    const bool keep_linear = !r.reference.empty() || !r.preview.empty();
+    if (keep_linear &&
+        !measure_layer(in, run.references[i], r.reference, run.reference_passes[i], o, error))
+        return error;
+    if (std::string m = run.colour.from_linear(o.corrected); !m.empty())
+        return "the corrected image: " + m;
+    return {};
+}
+
+// Stage: the corrections, layer by layer.
+std::string correct_layers(Run& run) {
+    run.outcomes.resize(run.layers.size());
+    for (size_t i = 0; i < run.layers.size(); ++i)
+        if (std::string m = correct_layer(run, i); !m.empty()) return m;
+    return {};
+}
+
+// Stage: the files, each written beside its target through its reserved descriptor with every
+// write checked (checked_output_proxy.hpp).
+std::string write_outputs(Run& run) {
+    const FileRequest& r = run.request;
+    std::string error;
+    if (!add_corrected_passes(run.base, run.outcomes, r.replace_combined, error)) return error;
+    add_sspc_metadata(run.base.spec, r.options, run.outcomes, r.colorspace, r.replace_combined);
+    CheckedOutputProxy output(run.output_file.descriptor(), run.output_file.temporary_path());
+    if (!write_native_image(output, run.output_file.temporary_path(), "openexr", run.base, error))
+        return r.output + ": " + error;
+    run.result.report = run_report(r.output, run.outcomes);
+    if (!r.report.empty()) {
+        CheckedOutputProxy file(run.report_file.descriptor(), run.report_file.temporary_path());
+        if (!write_text_file(file, run.report_file.temporary_path(), run.result.report.to_json(),
+                             error))
+            return r.report + ": " + error;
+    }
+    if (!r.preview.empty()) {
+        CheckedOutputProxy file(run.preview_file.descriptor(), run.preview_file.temporary_path());
+        if (!write_preview(file, run.preview_file.temporary_path(), "", run.outcomes, run.colour,
+                           error))
+            return r.preview + ": " + error;
+    }
+    return {};
+}
+
+// Stage: all the files renamed into place together, unless a signal arrived.
+std::string commit_outputs(Run& run) {
+    const FileRequest& r = run.request;
+    if (interrupt_requested()) return "interrupted";
+    std::string error;
+    if (!run.output_file.commit(error)) return error;
+    if (!r.report.empty() && !run.report_file.commit(error)) return error;
+    if (!r.preview.empty() && !run.preview_file.commit(error)) return error;
+    detail(run, "wrote " + r.output);
+    for (const LayerOutcome& o : run.outcomes)
+        if (o.metrics) run.result.metrics_text += metrics_table(*o.metrics);
+    return {};
+}
+
+}  // namespace
+
+RunResult run_sspc(const FileRequest& request, const RunHooks& hooks) {
+    if (std::string problem = check_request(request); !problem.empty())
+        return failed(problem, kExitUsage);
+    if (request.options.threads > 0) OIIO::attribute("threads", request.options.threads);
+    Run run{request, hooks};
+    using Stage = std::string (*)(Run&);
+    for (Stage stage : {reserve_outputs, read_headers, load_inputs, load_references, correct_layers,
+                        write_outputs, commit_outputs}) {
+        const std::string problem = stage(run);
+        if (interrupt_requested()) {
+            RunResult r = failed("interrupted; nothing written", 128 + interrupt_signal());
+            r.interrupted = true;
+            return r;
+        }
+        if (run.cancelled) {
+            RunResult r = failed("cancelled; nothing written");
+            r.cancelled = true;
+            return r;
+        }
+        if (!problem.empty()) return failed(problem);
+    }
+    return std::move(run.result);
+}
+
+int run_sspc(const FileRequest& request) {
+    const RunResult r = run_sspc(request, RunHooks{});
+    if (r.exit_code == kExitUsage)
+        std::fprintf(stderr, "sspc: error: %s (see sspc --help)\n", r.error.c_str());
+    else if (r.interrupted)
+        std::fprintf(stderr, "sspc: %s\n", r.error.c_str());
+    else if (r.exit_code != kExitOk)
+        std::fprintf(stderr, "sspc: error: %s\n", r.error.c_str());
+    std::fputs(r.metrics_text.c_str(), stdout);
+    return r.exit_code;
+}
+
+}  // namespace sspc::file_route
