@@ -15,9 +15,9 @@
 #include "peak_flops.hpp"
 #include "random_frame.hpp"
 #include "scene_loader.hpp"
-#include "sspc/combination.hpp"
-#include "sspc/parameter_network.hpp"
-#include "sspc/patch_grid.hpp"
+#include "combination.hpp"
+#include "parameter_network.hpp"
+#include "patch_grid.hpp"
 #include "sspc/sspc.hpp"
 
 namespace sspc::bench {

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "sspc/half_frame.hpp"
+#include "half_frame.hpp"
 #include "sspc/sspc.hpp"
 
 namespace sspc::bench {

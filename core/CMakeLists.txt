@@ -32,3 +32,10 @@ if(SSPC_SANITIZE)
 endif()
 target_link_libraries(sspc_core PUBLIC OpenMP::OpenMP_CXX PRIVATE hwy::hwy hwy::hwy_contrib DNNL::dnnl)
 target_compile_options(sspc_core PRIVATE -Wall -Wextra)
+
+# The engine's internal headers (core/src), for its own tests and benchmarks only: users of
+# the library include sspc/sspc.hpp.
+add_library(sspc_core_internals INTERFACE)
+add_library(sspc::core_internals ALIAS sspc_core_internals)
+target_include_directories(sspc_core_internals INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(sspc_core_internals INTERFACE sspc::core)

@@ -24,7 +24,7 @@ add_executable(sspc_core_tests
     test_parameter_network.cpp
     test_patch_grid.cpp
 )
-target_link_libraries(sspc_core_tests PRIVATE sspc::core hwy::hwy GTest::gtest_main)
+target_link_libraries(sspc_core_tests PRIVATE sspc::core_internals hwy::hwy GTest::gtest_main)
 # Fast: all but the repeated full corrections of CorrectDeterminism (minutes under ASan).
 set(slow_core_tests "CorrectDeterminism.*")
 gtest_discover_tests(sspc_core_tests TEST_FILTER "-${slow_core_tests}" DISCOVERY_TIMEOUT 60

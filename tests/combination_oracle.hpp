@@ -8,8 +8,8 @@
 #include <cmath>
 #include <vector>
 
-#include "sspc/combination.hpp"
-#include "sspc/half_frame.hpp"
+#include "combination.hpp"
+#include "half_frame.hpp"
 
 namespace sspc::testing {
 

@@ -7,8 +7,8 @@
 #include <random>
 #include <vector>
 
-#include "sspc/error_estimate.hpp"
-#include "sspc/half_frame.hpp"
+#include "error_estimate.hpp"
+#include "half_frame.hpp"
 #include "sspc/sspc.hpp"
 
 namespace sspc::testing {

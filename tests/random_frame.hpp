@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "combination_oracle.hpp"
-#include "sspc/half_frame.hpp"
+#include "half_frame.hpp"
 #include "sspc/image_view.hpp"
 #include "sspc/sspc.hpp"
 

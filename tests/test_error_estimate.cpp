@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "known_frame.hpp"
-#include "sspc/error_estimate.hpp"
+#include "error_estimate.hpp"
 
 namespace sspc::testing {
 namespace {

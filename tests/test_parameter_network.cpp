@@ -7,7 +7,7 @@
 #include <random>
 #include <vector>
 
-#include "sspc/parameter_network.hpp"
+#include "parameter_network.hpp"
 
 namespace sspc {
 namespace {

@@ -1,7 +1,7 @@
 // The training patch grid follows METHOD.md's corner rule.
 #include <gtest/gtest.h>
 
-#include "sspc/patch_grid.hpp"
+#include "patch_grid.hpp"
 
 namespace sspc {
 namespace {

@@ -1,4 +1,4 @@
-#include "sspc/adam.hpp"
+#include "adam.hpp"
 
 #include <cmath>
 

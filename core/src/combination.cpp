@@ -24,7 +24,7 @@
 #include <utility>
 #include <vector>
 
-#include "sspc/combination.hpp"
+#include "combination.hpp"
 
 #ifndef SSPC_COMBINATION_SHARED_
 #define SSPC_COMBINATION_SHARED_

@@ -13,8 +13,8 @@
 
 #include "model_selection.hpp"
 #include "model_training.hpp"
-#include "sspc/error_estimate.hpp"
-#include "sspc/patch_grid.hpp"
+#include "error_estimate.hpp"
+#include "patch_grid.hpp"
 #include "sspc/sspc.hpp"
 #include "thread_count_scope.hpp"
 
@@ -105,8 +105,8 @@ std::array<ImageView, kBufferKinds> used_views(const Inputs& in, Half h, const O
 
 // A half-difference |y_A - y_B| / 2 counts at most this much in the learning rate: one
 // firefly of 1e8 would otherwise set a step size that makes the network NaN after one step
-// (tests/extremes/test_firefly_learning_rate.cpp). No frame of ../shared/data reaches it (its
-// largest, on dof_monkeys at 32 spp, is 81), so real frames keep the official rate exactly.
+// (tests/extremes/test_firefly_learning_rate.cpp). It lies above what real renders reach, so
+// they keep the official rate exactly (RESULTS.md, "Figures behind constants of the code").
 constexpr double kMaxHalfDifference = 100.0;
 
 // lr = scale * sqrt(mean((y_A - y_B)^2 / 4)), over the image's pixels and RGB.
@@ -168,7 +168,7 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
     const Features given = frame.a.features();
     timer.lap("prepare");
 
-    const int total = options.auto_select ? selection_ticks(options, given, width, height)
+    const int total = options.auto_select ? selection_ticks(options, width, height)
                                           : training_ticks(options, width, height);
     int done = 0;
     const TickFn tick = [&](const std::string& stage) {

@@ -1,4 +1,4 @@
-#include "sspc/error_estimate.hpp"
+#include "error_estimate.hpp"
 
 #include <algorithm>
 #include <cstddef>
@@ -18,10 +18,8 @@ constexpr float kDenominatorFloor = 1e-2f;  // as in the relMSE and the training
 // biasing the estimate upwards on every firefly. The box mean is there because single pixels
 // of z_bar are a poor stand-in for the reference's brightness: a strong denoiser turns a
 // firefly into a bright blob the reference does not have (dividing by it hid the blob's
-// error), and misses highlights the reference has. On ../shared/data the plain z_bar weight
-// put NFOR's error on the depth-of-field scene at 4-7 % of its true value and made the
-// safety net keep NFOR's blobs; with the box mean, ranking candidate corrections by the
-// estimate picks one within 10 % of the truly best on every frame checked (RESULTS.md).
+// error), and misses highlights the reference has; the plain z_bar weight made the safety net
+// keep such blobs (RESULTS.md, "Figures behind constants of the code").
 std::vector<float> relative_weights(const HalfFrame& a, const HalfFrame& b) {
     constexpr int kRadius = 2;
     const int w = a.width(), h = a.height();

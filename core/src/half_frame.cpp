@@ -1,4 +1,4 @@
-#include "sspc/half_frame.hpp"
+#include "half_frame.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "sspc/patch_grid.hpp"
+#include "patch_grid.hpp"
 
 namespace sspc {
 
@@ -21,9 +21,8 @@ constexpr int kWideWindow = 19;
 constexpr int kShallowLayers = 4;
 // A refit whose estimate on the held-out tiles exceeds the chosen network's by this factor
 // failed. Not 1: that network's figure is the minimum over its epochs (biased low) and
-// estimates are noisy; on ../shared/data good refits came within 1.26x of it and the failed
-// ones (their true error that of the denoised input) at 2.3x and 3.3x, a poor one at 2.0x
-// (RESULTS.md).
+// estimates are noisy; the factor lies between what good and failed refits gave (RESULTS.md,
+// "Figures behind constants of the code").
 constexpr double kRefitFailure = 1.5;
 constexpr int kRefitAttempts = 2;
 
@@ -91,8 +90,7 @@ int largest_window(const Options& options) {
     return options.auto_select ? std::max(options.window, kWideWindow) : options.window;
 }
 
-int selection_ticks(const Options& options, const Features& given, int width, int height) {
-    (void)given;
+int selection_ticks(const Options& options, int width, int height) {
     // Every candidate's first network, then the refit's attempts and (when they fail, or
     // without a refit) the chosen model's other networks.
     const int per_network = network_ticks(options, width, height);

@@ -14,7 +14,7 @@ namespace sspc {
 int largest_window(const Options& options);
 
 /// Upper bound of the TickFn units select_model() reports (every candidate trained).
-int selection_ticks(const Options& options, const Features& given, int width, int height);
+int selection_ticks(const Options& options, int width, int height);
 
 /// Trains the candidate models in a fixed order and keeps the one with the lowest held-out
 /// estimate in `best`; every candidate tried (or skipped for the time budget) is appended to

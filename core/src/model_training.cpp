@@ -5,9 +5,9 @@
 #include <numeric>
 
 #include "random.hpp"
-#include "sspc/error_estimate.hpp"
-#include "sspc/parameter_network.hpp"
-#include "sspc/patch_grid.hpp"
+#include "error_estimate.hpp"
+#include "parameter_network.hpp"
+#include "patch_grid.hpp"
 
 namespace sspc {
 
@@ -41,8 +41,9 @@ void gather_network_input(float* dst, const HalfFrame& half, const std::vector<P
         }
 }
 
-// Patch images per network pass in training: 4 keep a 128^2 pass's activations (~40 MB for
-// the paper's network) near the caches, measured ~30 % faster than passing 32 at once.
+// Patch images per network pass in training: 4 keep a 128^2 pass's activations near the
+// caches, which is faster than passing a whole batch at once (RESULTS.md, "Figures behind
+// constants of the code").
 constexpr int kImagesPerNetworkPass = 4;
 
 // One network's training state and its step.

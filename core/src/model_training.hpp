@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "sspc/combination.hpp"
-#include "sspc/half_frame.hpp"
+#include "combination.hpp"
+#include "half_frame.hpp"
 #include "sspc/options.hpp"
 #include "stage_timer.hpp"
 

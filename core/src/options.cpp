@@ -17,10 +17,9 @@ struct PresetEntry {
     Options (*make)();
 };
 
-// Chosen from the trade study in benchmarks/RESULTS.md.
-// Both train on a patch grid of stride 128 (a quarter of the paper's patches per epoch):
-// on the data of benchmarks/RESULTS.md that costs little accuracy, and fewer epochs over
-// fewer patches also overfit the noisy targets less at low sample counts.
+// Chosen from the trade study in benchmarks/RESULTS.md. Both train on a patch grid of stride
+// 128 (a quarter of the paper's patches per epoch), which costs little accuracy there, and
+// fewer epochs over fewer patches also overfit the noisy targets less at low sample counts.
 Options fast_options() {
     Options o;
     o.preset = "fast";
@@ -40,10 +39,9 @@ Options balanced_options() {
 Options paper_options() { return Options{}; }
 // Candidates are trained held out on 64² tiles (a quarter of the paper's pixels per epoch,
 // more Adam steps with batches of 4), stopped early by the held-out estimate and scored
-// without a reference; the chosen model is then refitted on every tile. Chosen on
-// ../shared/data (RESULTS.md): 64² tiles beat 128² ones at the same cost; patience 2 was no
-// faster than 3 and lost accuracy on the depth-of-field frames; the refit is better than the
-// held-out networks' output on all 16 frames (each held-out network sees half the tiles).
+// without a reference; the chosen model is then refitted on every tile (each held-out
+// network saw half the tiles). The tile size, the patience and the refit were chosen on
+// ../shared/data (RESULTS.md, "The auto preset").
 Options auto_options() {
     Options o;
     o.preset = "auto";

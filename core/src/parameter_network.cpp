@@ -1,7 +1,7 @@
 // The parameter network on oneDNN: forward, backward-data and backward-weights convolution
 // primitives. Master weights live in plain OIHW (Glorot init and Adam work there); each
 // primitive gets them reordered into whatever blocked layout it chose.
-#include "sspc/parameter_network.hpp"
+#include "parameter_network.hpp"
 
 #include <omp.h>
 
@@ -14,7 +14,7 @@
 #include <tuple>
 
 #include "random.hpp"
-#include "sspc/adam.hpp"
+#include "adam.hpp"
 #include "thread_count_scope.hpp"
 
 namespace sspc {

@@ -1,4 +1,4 @@
-#include "sspc/patch_grid.hpp"
+#include "patch_grid.hpp"
 
 #include <algorithm>
 

@@ -7,7 +7,7 @@ add_executable(sspc_extremes_tests
     test_value_extremes.cpp
 )
 target_include_directories(sspc_extremes_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(sspc_extremes_tests PRIVATE sspc::core GTest::gtest_main)
+target_link_libraries(sspc_extremes_tests PRIVATE sspc::core_internals GTest::gtest_main)
 gtest_discover_tests(sspc_extremes_tests DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS extremes TIMEOUT 300)
 
@@ -17,7 +17,7 @@ if(TARGET sspc::oiio)
     target_include_directories(sspc_extremes_precision_tests
         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
     target_link_libraries(sspc_extremes_precision_tests
-        PRIVATE sspc::oiio sspc::core GTest::gtest_main)
+        PRIVATE sspc::oiio sspc::core_internals GTest::gtest_main)
     target_compile_definitions(sspc_extremes_precision_tests
         PRIVATE SSPC_EXAMPLE_DATA="${PROJECT_SOURCE_DIR}/examples/data")
     gtest_discover_tests(sspc_extremes_precision_tests DISCOVERY_TIMEOUT 60

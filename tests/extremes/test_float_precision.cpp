@@ -17,10 +17,10 @@
 
 #include "combination_oracle.hpp"
 #include "random_frame.hpp"
-#include "sspc/combination.hpp"
-#include "sspc/half_frame.hpp"
+#include "combination.hpp"
+#include "half_frame.hpp"
 #include "sspc/oiio/blender_passes.hpp"
-#include "sspc/parameter_network.hpp"
+#include "parameter_network.hpp"
 
 namespace sspc::testing {
 namespace {

@@ -16,7 +16,7 @@
 
 #include "combination_oracle.hpp"
 #include "random_frame.hpp"
-#include "sspc/combination.hpp"
+#include "combination.hpp"
 
 namespace sspc::testing {
 namespace {

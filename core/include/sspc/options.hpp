@@ -31,7 +31,7 @@ struct Options {
     std::uint64_t seed = 0;             ///< network initialisation and patch shuffling
     int threads = 0;                    ///< 0: OpenMP's default
     /// Make the output independent of the thread count (fixed-order reductions in the
-    /// network's weight gradients). Costs some speed; see benchmarks/RESULTS.md.
+    /// network's weight gradients). Costs some speed (benchmarks/RESULTS.md).
     bool deterministic = false;
 
     /// false leaves a feature out even when the inputs give it: its weight term, slope and
@@ -62,8 +62,8 @@ struct Options {
     /// With auto_select: train the chosen model once more on every tile, in sample, for all
     /// `epochs`, and output that network's correction (the estimates are then in-sample,
     /// flagged so); false keeps the held-out networks' output, whose estimates are unbiased.
-    /// Each held-out network sees half the tiles; on ../shared/data the refit's correction is
-    /// better on all 16 frames (seed 0, benchmarks/RESULTS.md). A refit that fails (far
+    /// Each held-out network sees half the tiles, so the refit is usually the better
+    /// correction (benchmarks/RESULTS.md, "The auto preset"). A refit that fails (far
     /// worse than the held-out network on its tiles) is retried with twice the batch, then
     /// gives way to the held-out networks.
     bool refit = false;

@@ -72,9 +72,9 @@ class HalfFrame {
     /// sample of FLT_MAX/4 makes the window sums, the loss and squared feature differences
     /// Inf even without training. In training magnitudes compound: the loss gradient grows
     /// with M, the centre weight's gradient with M^2 (it multiplies y_c - g) and the first
-    /// layer's weight gradient with M^3 (times the input). Measured on the extremes suite's
-    /// firefly frames (with a firefly-proof learning rate): a clamp at 1e12 trains, 1e14 gives
-    /// an Inf loss. 1e10 keeps two orders of magnitude of margin.
+    /// layer's weight gradient with M^3 (times the input). 1e10 keeps two orders of magnitude
+    /// below the largest clamp that still trains (RESULTS.md, "Figures behind constants of the
+    /// code").
     static constexpr float kMaxMagnitude = 1e10f;
 
     /// Extra floats after each plane row so that a SIMD vector started at the last valid

@@ -18,7 +18,7 @@
 
 #include <vector>
 
-#include "sspc/half_frame.hpp"
+#include "half_frame.hpp"
 
 namespace sspc {
 

@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "sspc/half_frame.hpp"
+#include "half_frame.hpp"
 #include "sspc/options.hpp"
 
 namespace sspc {
@@ -28,11 +28,6 @@ struct ParamLayout {
 
     static ParamLayout make(Setting setting, const Features& features);
 };
-
-/// Activations of the raw network outputs (METHOD.md).
-float slope_activation(float raw);      ///< tanh
-float bandwidth_activation(float raw);  ///< 1 / (softplus^2 + 1e-4)
-float centre_activation(float raw);     ///< softplus + 1e-4
 
 /// Computes g over `region` (centre pixels, image coordinates) of `half`, with a
 /// `window`×`window` neighbourhood read through the mirror rule (the half's domain must
