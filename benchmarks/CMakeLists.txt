@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 # Benchmarks: Google Benchmark microbenchmarks of the engine and whole-scene corrections.
 find_package(benchmark REQUIRED)
 

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Seed-averaged accuracy of the paper preset against the official algorithm's figures.
 
 Reads the JSON of `sspc_bench --benchmark_filter=BM_Accuracy --benchmark_format=json` and the

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: GPL-3.0-or-later
 """The `auto` preset against `paper` and the denoised input, and the reference-free error
 estimate against the truth (issue 8).
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Google Benchmark suite of the engine: the combination kernel, the network's training step
 // and inference, and whole corrections of the 256x256 scenes, each with its achieved GFLOP/s
 // and the fraction of this machine's measured FP32 peak.
@@ -12,12 +13,12 @@
 #include <string>
 #include <vector>
 
-#include "peak_flops.hpp"
-#include "random_frame.hpp"
-#include "scene_loader.hpp"
 #include "combination.hpp"
 #include "parameter_network.hpp"
 #include "patch_grid.hpp"
+#include "peak_flops.hpp"
+#include "random_frame.hpp"
+#include "scene_loader.hpp"
 #include "sspc/sspc.hpp"
 
 namespace sspc::bench {

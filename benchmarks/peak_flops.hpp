@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // A small FMA-bound kernel that measures this machine's attainable FP32 peak, so the
 // benchmarks can report efficiency as a fraction of it on any CPU.
 #pragma once

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Traces the paper preset step by step against an independent PyTorch implementation.
 
 The PyTorch side is written from ../shared/docs/METHOD.md alone (nothing of core/ is used):

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Resolution and thread scaling of sspc.correct (issue 6).
 
 Runs each preset on frames of several sizes made by mirror-tiling one 256x256 (or the example's

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Loads a scene of the data folder (../shared/data layout) for the benchmarks.
 #pragma once
 

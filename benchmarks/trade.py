@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Speed-accuracy trade study for sspc (issue 6).
 
 For every scene and sample budget in a data folder, runs each preset (fast, balanced, paper),

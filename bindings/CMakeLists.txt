@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 # The `sspc` Python package: the pybind11 extension sspc._sspc plus the pure-Python files of
 # bindings/python/sspc. Built for Debian's /usr/bin/python3 (the Python that Blender 3.4 from
 # Debian embeds) unless -DPython3_EXECUTABLE=... names another interpreter.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Self-Supervised Post-Correction (sspc) for Blender.
 
 Renders a frame as two halves (two Cycles seeds, half the samples each) with Denoising Data

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Finding and importing the `sspc` Python module.
 
 Search order: sys.path as Blender starts it (PYTHONPATH on Debian's Blender, or official

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Command-line entry of the sspc add-on, for render farms and scripts.
 
     blender -b scene.blend -P blender_addon/cli.py -- --frames 1-10 [options]

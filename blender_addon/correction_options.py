@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """The keyword arguments of sspc.correct_files() from the panel's settings (scene.sspc), kept
 apart from everything else so that the mapping from the add-on's settings to the module's
 options lives in one place: the frame and file runs, the command-line entry (which fills the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Which denoiser the post-correction corrects, i.e. where the denoised image of each seed
 render comes from: Cycles' own denoiser output when the scene denoises with a denoiser this
 build has (Noisy Image + Combined), else the Composite output when the compositor filters the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Running sspc.correct_files() on a pair of seed files: in a worker thread (the UI) or in the
 calling thread (background mode), with progress and cancellation.
 

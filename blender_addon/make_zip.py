@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Packs this folder as an installable add-on zip (any Python 3, no Blender needed).
 
     python3 blender_addon/make_zip.py [-o sspc_blender.zip] [--name sspc_blender]

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """sspc.render_frame, sspc.render_animation, sspc.correct_files and sspc.cancel.
 
 Invoked from the UI, an operator renders in the main thread, runs the correction in a worker

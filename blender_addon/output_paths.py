@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Where a frame's files go: the corrected EXR, numbered the way Blender numbers its own
 multilayer EXR output (computed here rather than with RenderSettings.frame_path(), which
 follows the scene's file format, because the panel shows the path while drawing, when it may

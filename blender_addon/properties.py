@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Per-scene settings (scene.sspc) and the add-on preferences."""
 
 import bpy

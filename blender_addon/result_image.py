@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Showing the corrected EXR in Blender after a run: the Image datablock 'SSPC Result'
 (reloaded in place when it exists, so that one datablock shows the latest result) and,
 when asked, an Image node of that name in the compositor with a Viewer on its SSPC output.

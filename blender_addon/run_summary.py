@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """What a run did: the frames or files written, those skipped because their output existed,
 whether it was cancelled, the denoiser route, and the last correction's report with its
 reference-free error estimates. The operators report Summary.text(); last_summary keeps the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """A run of the add-on, frame by frame: step() does the next piece of work.
 
 One frame: pick the denoiser route (denoiser_route.py), compute the output path and a private

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Changing scene settings for the length of a render and putting every one of them back:
 the seed renders need settings the user did not choose (half the samples, two seeds, a 32-bit
 multilayer EXR, Denoising Data passes, another frame), and the scene must look untouched

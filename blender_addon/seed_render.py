@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Rendering a frame's two seed halves: the same frame twice with seeds s and s+1 and half
 the samples each, as 32-bit multilayer EXRs with Denoising Data passes, into the files of a
 FramePlan. Every scene setting changed for it is restored before render_seeds() returns or

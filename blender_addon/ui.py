@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """The panel (Properties > View Layer), the Render menu entries and the status bar progress."""
 
 import bpy

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 add_library(sspc_core
     src/adam.cpp
     src/buffer_kind.cpp

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Render the small sspc example frame with Blender/Cycles.
 
 Builds a Cornell-like scene procedurally (no .blend file), renders two noisy

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 # The OpenImageIO layer: the sspc::oiio operator library and the `sspc` command.
 find_package(OpenImageIO CONFIG QUIET)
 if(NOT OpenImageIO_FOUND)

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # Installs the dependencies, builds, and corrects the bundled example frame with the paper
 # preset, printing relMSE of noisy, denoised and corrected against its 4096-spp reference.
 set -euo pipefail

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # Fuzzes the sspc command's EXR reading and Blender pass resolution (tests/fuzz/) with libFuzzer:
 # configures a clang build in build-fuzz/ (-DSSPC_BUILD_FUZZERS=ON), builds fuzz_blender_frame
 # and runs it from the committed seed corpus for a fixed number of runs. Not part of CI.

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # Installs every build and test dependency of sspc from Debian 12 packages.
 # Run as root (CI and the README call it); it is idempotent.
 set -euo pipefail
 packages=(
-    build-essential cmake ninja-build pkg-config clang-format
+    build-essential cmake ninja-build pkg-config clang-format clang-tidy flake8
     libopenimageio-dev openimageio-tools python3-openimageio libopencolorio-dev libopenexr-dev
     pybind11-dev python3-dev python3-numpy python3-pytest
     libhwy-dev libdnnl-dev libbenchmark-dev libgtest-dev

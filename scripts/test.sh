@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
-# Installs the dependencies, builds, and runs every test (ctest) in build/; then builds the
-# sanitizer build build-asan/ (AddressSanitizer + UBSan, -DSSPC_SANITIZE=ON, no Python module,
-# no benchmarks) and runs the tests labelled "fast" there. Exits non-zero on any failure.
+# SPDX-License-Identifier: GPL-3.0-or-later
+# Installs the dependencies, builds, runs the style and lint checks (scripts/lint.sh) and every
+# test (ctest) in build/; then builds the sanitizer build build-asan/ (AddressSanitizer + UBSan,
+# -DSSPC_SANITIZE=ON, no Python module, no benchmarks) and runs the tests labelled "fast"
+# there. Exits non-zero on any failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install_deps.sh
 scripts/build.sh
+scripts/lint.sh
 (cd build && ctest --output-on-failure --parallel 2 --no-tests=error)
 
 generator=()

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The plain scalar implementation of g and of its gradient that the SIMD kernel is checked
 // against, templated on the arithmetic type so that double runs give finite-difference
 // quality references. Written for reading, not speed: one pixel, one neighbour at a time,

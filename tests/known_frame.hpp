@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // A synthetic frame whose true image is known: two independent noisy halves of it and a
 // biased denoiser, for tests of the reference-free error estimate.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Random frames with known content for the combination and engine tests.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The combination function: the oracle's analytic gradient against finite differences, and
 // the SIMD kernel against the oracle, for every setting and feature subset.
 #include <gtest/gtest.h>
@@ -9,9 +10,9 @@
 #include <string>
 #include <tuple>
 
+#include "combination.hpp"
 #include "combination_oracle.hpp"
 #include "random_frame.hpp"
-#include "combination.hpp"
 
 namespace sspc::testing {
 namespace {

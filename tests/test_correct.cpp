@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // sspc::correct(): argument checking, progress and cancellation, determinism, features.
 #include <gtest/gtest.h>
 

@@ -1,11 +1,12 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The reference-free error estimate and the safety net built on it (error_estimate.hpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
 
-#include "known_frame.hpp"
 #include "error_estimate.hpp"
+#include "known_frame.hpp"
 
 namespace sspc::testing {
 namespace {

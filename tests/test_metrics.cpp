@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The metrics every tool reports.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Held-out training, the safety net and the `auto` preset through sspc::correct().
 #include <gtest/gtest.h>
 
@@ -6,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "known_frame.hpp"
 #include "error_estimate.hpp"
+#include "known_frame.hpp"
 
 namespace sspc::testing {
 namespace {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The parameter network on oneDNN: its backward pass against finite differences, and the
 // deterministic weight gradient against thread counts.
 #include <gtest/gtest.h>

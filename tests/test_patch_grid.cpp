@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The training patch grid follows METHOD.md's corner rule.
 #include <gtest/gtest.h>
 

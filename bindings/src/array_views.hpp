@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // NumPy arrays handed to the core as sspc::ImageView, without a copy wherever the core can read
 // the array's memory as it is.
 #pragma once

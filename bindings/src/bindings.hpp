@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The parts of the _sspc extension module; module.cpp registers them in this order.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // sspc.correct(): one frame from NumPy arrays to a corrected array and a report dict.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>

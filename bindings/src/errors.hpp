@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The exceptions the module raises: sspc.Cancelled, and OSError for the file layer.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // sspc.correct_files(): the `sspc` command's whole file route (Blender multilayer EXRs in, the
 // seed A file plus the SSPC pass out, written atomically) run in-process.
 #include <pybind11/pybind11.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // sspc.metrics: the core's error metrics, so Python reports the same figures as every tool.
 #include <pybind11/pybind11.h>
 

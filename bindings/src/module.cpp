@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The extension module sspc._sspc; the package bindings/python/sspc re-exports it as `sspc`.
 #include <pybind11/pybind11.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // sspc.Options, sspc.presets() and sspc.preset(): the engine's options as a Python class, and
 // the keyword arguments of correct() and correct_files() that set them.
 #pragma once

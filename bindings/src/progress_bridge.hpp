@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The engine's progress hook while the GIL is released: calls the Python callback with the GIL
 // held, checks for Ctrl-C, and turns either into a prompt cancellation.
 #pragma once

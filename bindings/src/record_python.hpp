@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Records (sspc/record.hpp) as Python objects: how reports cross into Python.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Adam in the form Keras uses, which the paper's script ran.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The combination kernel, written once with Highway and compiled for every SIMD target;
 // HWY_DYNAMIC_DISPATCH picks the best one for the CPU at run time.
 //

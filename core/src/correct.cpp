@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // correct(): validates the inputs, trains the parameter network on this frame alone and
 // applies the combination to both halves. The training loop follows METHOD.md step by step.
 #include <omp.h>
@@ -11,9 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "error_estimate.hpp"
 #include "model_selection.hpp"
 #include "model_training.hpp"
-#include "error_estimate.hpp"
 #include "patch_grid.hpp"
 #include "sspc/sspc.hpp"
 #include "thread_count_scope.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The reference-free error estimate of the supplementary's section 1, and the safety net
 // built on it.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // One half (A or B) of a frame, stored the way the combination kernel wants to read it.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The `auto` preset's search: which window, network size and features to use for this frame,
 // judged by the held-out, reference-free error estimate.
 #pragma once

@@ -1,13 +1,14 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #include "model_training.hpp"
 
 #include <algorithm>
 #include <limits>
 #include <numeric>
 
-#include "random.hpp"
 #include "error_estimate.hpp"
 #include "parameter_network.hpp"
 #include "patch_grid.hpp"
+#include "random.hpp"
 
 namespace sspc {
 

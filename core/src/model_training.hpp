@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Training one parameter network (or, held out, two) for one model of the combination, and
 // applying it to the frame: the training loop of METHOD.md, shared by every preset.
 #pragma once

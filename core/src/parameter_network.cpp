@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The parameter network on oneDNN: forward, backward-data and backward-weights convolution
 // primitives. Master weights live in plain OIHW (Glorot init and Adam work there); each
 // primitive gets them reordered into whatever blocked layout it chose.
@@ -13,8 +14,8 @@
 #include <string>
 #include <tuple>
 
-#include "random.hpp"
 #include "adam.hpp"
+#include "random.hpp"
 #include "thread_count_scope.hpp"
 
 namespace sspc {

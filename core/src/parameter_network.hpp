@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The small CNN that predicts the combination's per-pixel parameters, on oneDNN.
 #pragma once
 

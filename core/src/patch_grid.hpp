@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Where the training patches lie (METHOD.md's corner rule).
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The one random number generator of the engine: small, fast and the same on every platform
 // (std:: distributions are not), so a seed means the same run everywhere.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Wall-clock seconds per named stage, accumulated into a report.
 #pragma once
 

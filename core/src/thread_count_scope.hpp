@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Sets the OpenMP thread count for a scope and restores the caller's on every exit path.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // An output written to a temporary file beside its target and renamed into place when done.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // An OpenImageIO output proxy over an open file descriptor whose every write is checked.
 //
 // OIIO's own file writer goes through stdio and OpenEXR writes its last pixel chunk while the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // OpenColorIO for the command: finding the config, converting the inputs to scene-linear and
 // back (--colorspace), and the view transform of the preview (--preview).
 #pragma once

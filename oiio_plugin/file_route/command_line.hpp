@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The `sspc` command's arguments: each request field, engine option and separate file as
 // `--name-with-dashes` (booleans also as `--no-name`), the seeds as positional arguments.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #include "corrected_output.hpp"
 
 #include "sspc/oiio/blender_passes.hpp"

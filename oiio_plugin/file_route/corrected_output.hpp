@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The output EXR: seed A's channels and metadata unchanged, plus each view layer's corrected
 // pass and the sspc:* metadata that records how it was made.
 #pragma once

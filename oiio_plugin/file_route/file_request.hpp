@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The file route's request: which files, passes, options and outputs one run uses. The
 // command line (command_line.hpp), sspc.correct_files() and the fuzzer all fill one; no
 // surface goes through another's spelling.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The buffers of both seeds of one view layer, gathered from the seed files and any separate
 // files the request names.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Ctrl-C handling: the first signal cancels the run cleanly, a second one exits at once, and
 // either way no temporary output file is left behind.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // What correcting one view layer used and produced; shared by the output, report and preview.
 #pragma once
 

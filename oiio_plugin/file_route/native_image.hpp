@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Every channel of an image file kept bit for bit in its own pixel format, so that a file can
 // be rewritten with channels added and nothing else changed.
 #pragma once

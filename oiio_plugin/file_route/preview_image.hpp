@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The --preview picture: noisy | denoised | corrected | reference side by side, one row per
 // view layer, through an OpenColorIO view transform.
 #pragma once

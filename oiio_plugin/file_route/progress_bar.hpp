@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // A one-line progress bar on stderr (stage, fraction, ETA) for interactive terminals.
 #pragma once
 

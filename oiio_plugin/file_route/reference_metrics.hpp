@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The figures --reference prints: relMSE, PSNR and SMAPE of the noisy, denoised and corrected
 // images of one view layer against a reference render.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #include "request_colour.hpp"
 
 #include "color_management.hpp"

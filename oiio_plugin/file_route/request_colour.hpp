@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The file route's colour management, behind one interface: the inputs' colour space to
 // scene-linear and back (colorspace) and the preview's view transform (preview). Built with
 // OpenColorIO (request_colour.cpp) it does both; built without (request_colour_none.cpp) a

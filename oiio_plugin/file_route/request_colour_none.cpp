@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // RequestColour in a build without OpenColorIO: nothing to convert, and a request that needs
 // colour management is refused.
 #include "request_colour.hpp"

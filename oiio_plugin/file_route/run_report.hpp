@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The run's report: the engine's report of each view layer plus where its inputs came from
 // and the metrics (the --report file, and what sspc.correct_files() returns).
 #pragma once

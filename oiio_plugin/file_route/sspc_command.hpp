@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // One run of the file route, from a request to the written files: the `sspc` command's and
 // sspc.correct_files()' work.
 #pragma once

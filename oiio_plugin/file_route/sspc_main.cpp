@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // sspc SEED_A.exr SEED_B.exr -o OUT.exr [options]: post-corrects a denoised Blender render.
 #include <cstdio>
 #include <string>

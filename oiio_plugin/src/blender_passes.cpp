@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #include "sspc/oiio/blender_passes.hpp"
 
 #include <OpenImageIO/imagebufalgo.h>
@@ -121,6 +122,35 @@ std::vector<int> pass_channels(const OIIO::ImageSpec& spec, std::string_view ful
     return channels;
 }
 
+namespace {
+
+// A pass name the user gave, with the option that gave it.
+struct Requested {
+    const std::string& name;
+    const char* option;
+};
+// Blender's choice of pass, with what it is for error messages.
+struct Default {
+    std::string name;
+    std::string what;
+};
+
+// The noisy or the denoised pass: the user's name looked up when given, else Blender's
+// default, which must exist.
+bool resolve_image(const OIIO::ImageSpec& spec, std::string_view filename,
+                   std::string_view view_layer, const Requested& requested, const Default& fallback,
+                   std::string& out, std::string& error) {
+    if (!requested.name.empty())
+        return lookup_requested(spec, filename, view_layer, requested.name, requested.option, out,
+                                error);
+    out = fallback.name;
+    if (has_pass(spec, out)) return true;
+    error = missing_pass(filename, out, spec, fallback.what);
+    return false;
+}
+
+}  // namespace
+
 bool resolve_passes(const OIIO::ImageSpec& spec, std::string_view filename,
                     std::string_view view_layer, const PassRequest& request, ResolvedPasses& out,
                     std::string& error) {
@@ -140,38 +170,21 @@ bool resolve_passes(const OIIO::ImageSpec& spec, std::string_view filename,
     auto wanted = [&](BufferKind k) { return request.wanted[size_t(k)]; };
     auto pass = [&](BufferKind k) -> std::string& { return r.pass[size_t(k)]; };
 
-    if (wanted(BufferKind::Noisy)) {
-        std::string& noisy = pass(BufferKind::Noisy);
-        if (!request.noisy_pass.empty()) {
-            if (!lookup_requested(spec, filename, view_layer, request.noisy_pass, "--noisy-pass",
-                                  noisy, error))
-                return false;
-        } else {
-            noisy = denoised_by_cycles ? noisy_image : combined;
-            if (!has_pass(spec, noisy)) {
-                error = missing_pass(filename, noisy, spec, "the noisy image");
-                return false;
-            }
-        }
-    }
-    if (wanted(BufferKind::Denoised)) {
-        std::string& denoised = pass(BufferKind::Denoised);
-        if (!request.denoised_pass.empty()) {
-            if (!lookup_requested(spec, filename, view_layer, request.denoised_pass,
-                                  "--denoised-pass", denoised, error))
-                return false;
-        } else {
-            denoised = denoised_by_cycles ? combined : in_layer(kCompositeLayer, "Combined");
-            if (!has_pass(spec, denoised)) {
-                error = missing_pass(filename, denoised, spec,
-                                     denoised_by_cycles
-                                         ? "the denoised image"
-                                         : "the denoised image, as there is no '" + noisy_image +
-                                               "'; name one with --denoised-pass");
-                return false;
-            }
-        }
-    }
+    if (wanted(BufferKind::Noisy) &&
+        !resolve_image(spec, filename, view_layer, {request.noisy_pass, "--noisy-pass"},
+                       {denoised_by_cycles ? noisy_image : combined, "the noisy image"},
+                       pass(BufferKind::Noisy), error))
+        return false;
+    const std::string denoised_what = denoised_by_cycles
+                                          ? "the denoised image"
+                                          : "the denoised image, as there is no '" + noisy_image +
+                                                "'; name one with --denoised-pass";
+    if (wanted(BufferKind::Denoised) &&
+        !resolve_image(
+            spec, filename, view_layer, {request.denoised_pass, "--denoised-pass"},
+            {denoised_by_cycles ? combined : in_layer(kCompositeLayer, "Combined"), denoised_what},
+            pass(BufferKind::Denoised), error))
+        return false;
     // Blender's Denoising Data passes: required when wanted.
     for (auto [kind, name] : {std::pair{BufferKind::Albedo, "Denoising Albedo"},
                               std::pair{BufferKind::Normal, "Denoising Normal"},

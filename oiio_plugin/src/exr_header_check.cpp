@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #include "sspc/oiio/exr_header_check.hpp"
 
 #include <OpenImageIO/imageio.h>
@@ -68,6 +69,8 @@ bool skip_channel_list(std::ifstream& in) {
     return bool(in);
 }
 
+constexpr const char* kDamaged = "; the file is damaged or truncated";
+
 struct PartHeader {
     bool has_window = false;
     std::int32_t window[4] = {};  // xmin, ymin, xmax, ymax (inclusive)
@@ -88,6 +91,59 @@ std::int64_t fewest_chunks(const PartHeader& h) {
     return lines > 0 ? (height + lines - 1) / lines : 0;
 }
 
+// Reads one part's header up to its end marker. Returns false where the file is odd in a way
+// OpenEXR reports itself (`problem` empty), or with `problem` naming the attribute that
+// declares more bytes than the file has.
+bool read_part_header(std::ifstream& in, std::int64_t file_size, const std::string& filename,
+                      PartHeader& part, std::string& problem) {
+    std::string name, type;
+    while (true) {
+        if (!read_name(in, name)) return false;  // truncated or odd: OpenEXR says which
+        if (name.empty()) return true;           // the end of this header
+        std::int32_t size = 0;
+        if (!read_name(in, type) || !read_value(in, size)) return false;
+        // Followed as OpenEXR reads it, which for most types is not by `size`: the next
+        // attribute is where OpenEXR will look for it.
+        const int fixed = fixed_value_size(type);
+        const std::int64_t left = file_size - std::int64_t(in.tellg());
+        if (type == "chlist") {
+            if (!skip_channel_list(in)) return false;
+        } else if (fixed == 0 && (size < 0 || size > left)) {  // read (allocated) by `size`
+            problem = filename + ": header attribute '" + name + "' (" + type + ") declares " +
+                      std::to_string(size) + " bytes but the file has " + std::to_string(left) +
+                      " bytes left" + kDamaged;
+            return false;
+        } else if (name == "dataWindow" && type == "box2i") {
+            part.has_window = read_value(in, part.window);
+        } else if (name == "compression" && type == "compression") {
+            std::uint8_t c = 0;
+            if (read_value(in, c)) part.compression = c;
+        } else if (name == "tiles" && type == "tiledesc") {
+            read_value(in, part.tile_width);
+            read_value(in, part.tile_height);
+            in.seekg(1, std::ios::cur);  // the level and rounding modes
+        } else {
+            in.seekg(fixed > 0 ? fixed : size, std::ios::cur);
+        }
+        if (!in) return false;
+    }
+}
+
+// The pixel limit's verdict on the part's data window ("" when within it or unknown).
+std::string window_problem(const PartHeader& part, const std::string& filename,
+                           std::int64_t max_pixels) {
+    if (!part.has_window) return {};
+    OIIO::ImageSpec window;
+    window.x = part.window[0];
+    window.y = part.window[1];
+    const std::int64_t width = std::int64_t(part.window[2]) - part.window[0] + 1;
+    const std::int64_t height = std::int64_t(part.window[3]) - part.window[1] + 1;
+    if (width <= 0 || height <= 0 || width > INT32_MAX || height > INT32_MAX) return {};
+    window.width = int(width);
+    window.height = int(height);
+    return oversized_image(window, filename, max_pixels, 0);
+}
+
 }  // namespace
 
 std::string exr_header_problem(const std::string& filename, std::int64_t max_pixels) {
@@ -101,54 +157,13 @@ std::string exr_header_problem(const std::string& filename, std::int64_t max_pix
     if (!in.read(magic, 4) || std::memcmp(magic, kMagic, 4) != 0 || !read_value(in, version))
         return {};
     const bool multi_part = (version & kMultiPartFlag) != 0;
-    const std::string damaged = "; the file is damaged or truncated";
     std::int64_t chunks = 0;
     for (bool first = true;; first = false) {
         PartHeader part;
-        std::string name, type;
-        while (true) {
-            if (!read_name(in, name)) return {};  // truncated or odd: OpenEXR says which
-            if (name.empty()) break;              // the end of this header
-            std::int32_t size = 0;
-            if (!read_name(in, type) || !read_value(in, size)) return {};
-            // Followed as OpenEXR reads it, which for most types is not by `size`: the next
-            // attribute is where OpenEXR will look for it.
-            const int fixed = fixed_value_size(type);
-            const std::int64_t left = file_size - std::int64_t(in.tellg());
-            if (type == "chlist") {
-                if (!skip_channel_list(in)) return {};
-            } else if (fixed == 0 && (size < 0 || size > left)) {  // read (allocated) by `size`
-                return filename + ": header attribute '" + name + "' (" + type + ") declares " +
-                       std::to_string(size) + " bytes but the file has " + std::to_string(left) +
-                       " bytes left" + damaged;
-            } else if (name == "dataWindow" && type == "box2i") {
-                part.has_window = read_value(in, part.window);
-            } else if (name == "compression" && type == "compression") {
-                std::uint8_t c = 0;
-                if (read_value(in, c)) part.compression = c;
-            } else if (name == "tiles" && type == "tiledesc") {
-                read_value(in, part.tile_width);
-                read_value(in, part.tile_height);
-                in.seekg(1, std::ios::cur);  // the level and rounding modes
-            } else {
-                in.seekg(fixed > 0 ? fixed : size, std::ios::cur);
-            }
-            if (!in) return {};
-        }
+        std::string problem;
+        if (!read_part_header(in, file_size, filename, part, problem)) return problem;
         if (multi_part && !first && !part.has_window) break;  // the empty header ending the list
-        if (part.has_window) {
-            OIIO::ImageSpec window;
-            window.x = part.window[0];
-            window.y = part.window[1];
-            const std::int64_t width = std::int64_t(part.window[2]) - part.window[0] + 1;
-            const std::int64_t height = std::int64_t(part.window[3]) - part.window[1] + 1;
-            if (width > 0 && height > 0 && width <= INT32_MAX && height <= INT32_MAX) {
-                window.width = int(width);
-                window.height = int(height);
-                if (std::string m = oversized_image(window, filename, max_pixels, 0); !m.empty())
-                    return m;
-            }
-        }
+        if (std::string m = window_problem(part, filename, max_pixels); !m.empty()) return m;
         // Deep and multi-part files keep other tables; their chunks are OpenEXR's to check.
         if (!multi_part && (version & kDeepFlag) == 0) chunks = fewest_chunks(part);
         if (!multi_part) break;
@@ -157,7 +172,7 @@ std::string exr_header_problem(const std::string& filename, std::int64_t max_pix
     if (chunks > left / 8)
         return filename + ": its data window needs at least " + std::to_string(chunks) +
                " chunks but the file has " + std::to_string(left) +
-               " bytes left for their 8-byte offsets" + damaged;
+               " bytes left for their 8-byte offsets" + kDamaged;
     return {};
 }
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #include "sspc/oiio/float_planes.hpp"
 
 #include <OpenImageIO/imagebuf.h>

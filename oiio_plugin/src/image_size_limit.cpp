@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #include "sspc/oiio/image_size_limit.hpp"
 
 #include <unistd.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #include "sspc/oiio/post_correct.hpp"
 
 #include <OpenImageIO/imagebuf.h>
@@ -70,70 +71,112 @@ std::string check_buffers(const std::vector<NamedBuffer>& buffers) {
     return {};
 }
 
-}  // namespace
-
-bool post_correct(OIIO::ImageBuf& dst, const PassBuffers& a, const PassBuffers& b,
-                  const sspc::Options& options, sspc::Report* report,
-                  const sspc::ProgressFn& progress, OIIO::ROI roi, int nthreads) {
-    const std::vector<NamedBuffer> buffers = named_buffers(a, b);
-    if (std::string problem = check_buffers(buffers); !problem.empty()) {
-        dst.errorfmt("post_correct: {}", problem);
-        return false;
-    }
-
-    // Every input as float planes (all are read before dst is touched: dst may be an input).
-    std::vector<FloatPlanes> planes(buffers.size());
+// Every input as float planes, in `buffers`' order; "" or the problem.
+std::string read_inputs(const std::vector<NamedBuffer>& buffers, std::vector<FloatPlanes>& planes) {
+    planes.resize(buffers.size());
     for (size_t i = 0; i < buffers.size(); ++i) {
         const NamedBuffer& n = buffers[i];
         if (!n.buf) continue;
         const ChannelRole role = channel_role(n.kind);
         const std::vector<int> channels = select_channels(n.buf->spec(), role);
-        if (channels.empty()) {
-            dst.errorfmt("post_correct: {} has channels ({}) but needs {}", n.name,
-                         channel_list(n.buf->spec()), needed_channels(role));
-            return false;
-        }
+        if (channels.empty())
+            return n.name + " has channels (" + channel_list(n.buf->spec()) + ") but needs " +
+                   std::string(needed_channels(role));
         std::string error;
-        if (!read_float_planes(*n.buf, channels, planes[i], error)) {
-            dst.errorfmt("post_correct: cannot read {}: {}", n.name, error);
-            return false;
-        }
+        if (!read_float_planes(*n.buf, channels, planes[i], error))
+            return "cannot read " + n.name + ": " + error;
     }
-    const OIIO::ImageBuf& noisy_a = *a[BufferKind::Noisy];
-    const OIIO::ImageSpec& ref = noisy_a.spec();
-    const std::vector<int> noisy_rgb = select_channels(ref, ChannelRole::Colour);
-    const int alpha_channel = select_alpha_channel(ref, noisy_rgb[0]);
-    FloatPlanes alpha;
-    if (alpha_channel >= 0) {
-        std::string error;
-        if (!read_float_planes(noisy_a, {alpha_channel}, alpha, error)) {
-            dst.errorfmt("post_correct: cannot read noisy_a's alpha: {}", error);
-            return false;
-        }
-    }
-    const int out_channels = alpha_channel >= 0 ? 4 : 3;
+    return {};
+}
 
-    // The output region, checked before the (long) correction runs.
+// The region and channels written: `roi` (default: the image) clipped to an initialised
+// `dst`; "" or the problem.
+std::string output_region(const OIIO::ImageBuf& dst, OIIO::ROI roi, const OIIO::ImageSpec& ref,
+                          int out_channels, OIIO::ROI& out) {
     const OIIO::ROI image(ref.x, ref.x + ref.width, ref.y, ref.y + ref.height, ref.z, ref.z + 1, 0,
                           out_channels);
-    OIIO::ROI out_roi = roi.defined() ? roi : image;
-    out_roi.zbegin = ref.z;
-    out_roi.zend = ref.z + 1;
-    out_roi.chbegin = 0;
-    out_roi.chend = out_channels;
-    if (dst.initialized()) {
-        if (dst.nchannels() < 3) {
-            dst.errorfmt("post_correct: dst has {} channel(s) but needs at least 3",
-                         dst.nchannels());
-            return false;
+    out = roi.defined() ? roi : image;
+    out.zbegin = ref.z;
+    out.zend = ref.z + 1;
+    out.chbegin = 0;
+    out.chend = out_channels;
+    if (!dst.initialized()) return out.width() > 0 && out.height() > 0 ? "" : "the ROI is empty";
+    if (dst.nchannels() < 3)
+        return "dst has " + std::to_string(dst.nchannels()) + " channel(s) but needs at least 3";
+    out = OIIO::roi_intersection(out, dst.roi());
+    out.chbegin = 0;
+    out.chend = std::min(out_channels, dst.nchannels());
+    return {};
+}
+
+// A float buffer covering `region` with the reference's display window and metadata.
+OIIO::ImageSpec output_spec(const OIIO::ROI& region, const OIIO::ImageSpec& ref, int channels) {
+    OIIO::ImageSpec spec(region.width(), region.height(), channels, OIIO::TypeFloat);
+    spec.x = region.xbegin;
+    spec.y = region.ybegin;
+    spec.z = ref.z;
+    spec.full_x = ref.full_x;
+    spec.full_y = ref.full_y;
+    spec.full_z = ref.full_z;
+    spec.full_width = ref.full_width;
+    spec.full_height = ref.full_height;
+    spec.full_depth = ref.full_depth;
+    spec.extra_attribs = ref.extra_attribs;
+    spec.channelnames = {"R", "G", "B"};
+    if (channels == 4) spec.channelnames.push_back("A");
+    spec.alpha_channel = channels == 4 ? 3 : -1;
+    return spec;
+}
+
+// Interleaved float pixels of `region` from the corrected planes (and alpha); outside the
+// image they stay 0.
+std::vector<float> region_pixels(const OIIO::ROI& region, const OIIO::ImageSpec& ref,
+                                 const FloatPlanes& corrected, const FloatPlanes& alpha) {
+    const int nc = region.chend;
+    std::vector<float> pixels(size_t(region.width()) * size_t(region.height()) * size_t(nc), 0.0f);
+    const size_t plane = size_t(ref.width) * size_t(ref.height);
+    const int y0 = std::max(region.ybegin, ref.y), y1 = std::min(region.yend, ref.y + ref.height);
+    const int x0 = std::max(region.xbegin, ref.x), x1 = std::min(region.xend, ref.x + ref.width);
+    for (int y = y0; y < y1; ++y)
+        for (int x = x0; x < x1; ++x) {
+            const size_t src = size_t(y - ref.y) * size_t(ref.width) + size_t(x - ref.x);
+            float* out = &pixels[(size_t(y - region.ybegin) * size_t(region.width()) +
+                                  size_t(x - region.xbegin)) *
+                                 size_t(nc)];
+            for (int c = 0; c < std::min(nc, 3); ++c)
+                out[c] = corrected.data[size_t(c) * plane + src];
+            if (nc == 4) out[3] = alpha.data[src];
         }
-        out_roi = OIIO::roi_intersection(out_roi, dst.roi());
-        out_roi.chbegin = 0;
-        out_roi.chend = std::min(out_channels, dst.nchannels());
-    } else if (out_roi.width() <= 0 || out_roi.height() <= 0) {
-        dst.errorfmt("post_correct: the ROI is empty");
+    return pixels;
+}
+
+}  // namespace
+
+bool post_correct(OIIO::ImageBuf& dst, const PassBuffers& a, const PassBuffers& b,
+                  const sspc::Options& options, sspc::Report* report,
+                  const sspc::ProgressFn& progress, OIIO::ROI roi, int nthreads) {
+    auto fail = [&](const std::string& problem) {
+        dst.errorfmt("post_correct: {}", problem);
         return false;
-    }
+    };
+    const std::vector<NamedBuffer> buffers = named_buffers(a, b);
+    if (std::string problem = check_buffers(buffers); !problem.empty()) return fail(problem);
+    // All inputs are read before dst is touched: dst may be one of them.
+    std::vector<FloatPlanes> planes;
+    if (std::string problem = read_inputs(buffers, planes); !problem.empty()) return fail(problem);
+    const OIIO::ImageBuf& noisy_a = *a[BufferKind::Noisy];
+    const OIIO::ImageSpec& ref = noisy_a.spec();
+    const int alpha_channel =
+        select_alpha_channel(ref, select_channels(ref, ChannelRole::Colour)[0]);
+    FloatPlanes alpha;
+    std::string error;
+    if (alpha_channel >= 0 && !read_float_planes(noisy_a, {alpha_channel}, alpha, error))
+        return fail("cannot read noisy_a's alpha: " + error);
+    const int out_channels = alpha_channel >= 0 ? 4 : 3;
+    // The output region, checked before the (long) correction runs.
+    OIIO::ROI region;
+    if (std::string problem = output_region(dst, roi, ref, out_channels, region); !problem.empty())
+        return fail(problem);
 
     sspc::Inputs in;
     for (size_t i = 0; i < buffers.size(); ++i)
@@ -142,55 +185,15 @@ bool post_correct(OIIO::ImageBuf& dst, const PassBuffers& a, const PassBuffers& 
     if (nthreads > 0) opt.threads = nthreads;
     FloatPlanes corrected = FloatPlanes::zeros(ref.width, ref.height, 3);
     const sspc::Status status = sspc::correct(corrected.mutable_view(), in, opt, report, progress);
-    if (!status) {
-        if (status.code == sspc::Status::Code::Cancelled)
-            dst.errorfmt("post_correct: cancelled");
-        else
-            dst.errorfmt("post_correct: {}", status.message);
-        return false;
-    }
+    if (!status)
+        return fail(status.code == sspc::Status::Code::Cancelled ? "cancelled" : status.message);
 
-    if (!dst.initialized()) {
-        OIIO::ImageSpec spec(out_roi.width(), out_roi.height(), out_channels, OIIO::TypeFloat);
-        spec.x = out_roi.xbegin;
-        spec.y = out_roi.ybegin;
-        spec.z = ref.z;
-        spec.full_x = ref.full_x;
-        spec.full_y = ref.full_y;
-        spec.full_z = ref.full_z;
-        spec.full_width = ref.full_width;
-        spec.full_height = ref.full_height;
-        spec.full_depth = ref.full_depth;
-        spec.extra_attribs = ref.extra_attribs;
-        spec.channelnames = {"R", "G", "B"};
-        if (out_channels == 4) spec.channelnames.push_back("A");
-        spec.alpha_channel = out_channels == 4 ? 3 : -1;
-        dst.reset(spec, OIIO::InitializePixels::Yes);
-    }
-    if (out_roi.width() <= 0 || out_roi.height() <= 0) return true;
-
-    // Interleaved float pixels of out_roi; outside the images they stay 0.
-    const int nc = out_roi.chend;
-    std::vector<float> pixels(size_t(out_roi.width()) * size_t(out_roi.height()) * size_t(nc),
-                              0.0f);
-    const size_t plane = size_t(ref.width) * size_t(ref.height);
-    for (int y = out_roi.ybegin; y < out_roi.yend; ++y) {
-        if (y < ref.y || y >= ref.y + ref.height) continue;
-        for (int x = out_roi.xbegin; x < out_roi.xend; ++x) {
-            if (x < ref.x || x >= ref.x + ref.width) continue;
-            const size_t src = size_t(y - ref.y) * size_t(ref.width) + size_t(x - ref.x);
-            float* out = &pixels[(size_t(y - out_roi.ybegin) * size_t(out_roi.width()) +
-                                  size_t(x - out_roi.xbegin)) *
-                                 size_t(nc)];
-            for (int c = 0; c < std::min(nc, 3); ++c)
-                out[c] = corrected.data[size_t(c) * plane + src];
-            if (nc == 4) out[3] = alpha.data[src];
-        }
-    }
-    if (!dst.set_pixels(out_roi, OIIO::TypeFloat, pixels.data())) {
-        if (!dst.has_error()) dst.errorfmt("post_correct: cannot write dst");
-        return false;
-    }
+    if (!dst.initialized())
+        dst.reset(output_spec(region, ref, out_channels), OIIO::InitializePixels::Yes);
+    if (region.width() <= 0 || region.height() <= 0) return true;
+    const std::vector<float> pixels = region_pixels(region, ref, corrected, alpha);
+    if (!dst.set_pixels(region, OIIO::TypeFloat, pixels.data()))
+        return dst.has_error() ? false : fail("cannot write dst");
     return true;
 }
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 # The Blender add-on's tests, run in real Blender (label `blender`; ctest -L blender):
 #   blender -b --factory-startup --python-exit-code 1 --python tests/blender/test_<name>.py
 # Each test gets a scratch folder in the build tree, used for its renders, its own

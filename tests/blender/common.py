@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Helpers of the Blender add-on tests (run inside Blender: blender -b --factory-startup
 --python-exit-code 1 --python tests/blender/test_*.py).
 

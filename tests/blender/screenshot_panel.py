@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Screenshots of the add-on's panel and status bar progress in a real Blender window (not
 run by ctest; look at the PNGs, commit none). Needs a display, e.g. Debian's xvfb:
 

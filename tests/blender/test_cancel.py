@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Cancelling a post-correction leaves no partial file (nor seed renders, nor temporary
 folders) and the scene as it was: in background mode (the operator), in the worker thread the
 UI uses (driven the way the modal operator drives it), and for correct_files."""

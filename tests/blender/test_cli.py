@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """The headless entries: `blender -b file.blend -P blender_addon/cli.py -- --frames 1-2 ...`
 (resumable, exit codes) and `blender -b file.blend --python-expr "bpy.ops.sspc.render_frame()"`
 with the add-on installed and enabled. This script saves the scene and runs those Blenders one

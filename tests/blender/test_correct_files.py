@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """sspc.correct_files on the example frame gives the same pixels as the sspc command with the
 same options, seed and threads (every channel of the output, bit for bit)."""
 

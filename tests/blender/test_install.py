@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Install the add-on from a zip, enable, disable, enable again; the module is found through
 the add-on preference; bl_info and blender_manifest.toml agree."""
 

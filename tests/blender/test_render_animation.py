@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """sspc.render_animation over 3 frames writes one EXR per frame, numbered like Blender's
 output; a second run skips the frames whose output exists (resumable), and renders only a
 missing one; overwrite=True redoes frames."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """sspc.render_frame on a tiny procedural scene with a compositor Bilateral Blur as the
 denoiser: the EXR holds every pass of the seed render plus SSPC, the scene settings are
 restored (also after an error), and a scene without a denoiser is refused clearly."""

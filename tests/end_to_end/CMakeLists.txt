@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 # End-to-end tests on real renders (need oiio_plugin to read them).
 add_executable(sspc_end_to_end_tests test_example_frame.cpp)
 target_link_libraries(sspc_end_to_end_tests PRIVATE sspc::oiio sspc::core GTest::gtest_main)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // End to end on real Cycles renders: the corrected image is closer to the reference than the
 // denoiser's output. Runs on a crop of the bundled example frame; with SSPC_DATA set at
 // configure time, also on every scene of that data folder.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 # Numerical extremes (issue 7): fireflies, black frames, NaN/Inf in every buffer, denormals,
 # degenerate features and sizes, gradients where the weights underflow. Label "extremes".
 add_executable(sspc_extremes_tests

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // What every correction of an extreme frame must satisfy, and the extreme values the suites
 // plant: NaN/Inf patterns and fireflies.
 #pragma once

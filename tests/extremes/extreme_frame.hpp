@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // A frame with every buffer sspc reads (noisy, denoised, albedo, normal, visibility, depth, for
 // both halves), mutable buffer by buffer, so that a test can plant an extreme value in exactly
 // the buffers it names and then run correct() on it.

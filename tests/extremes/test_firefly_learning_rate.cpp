@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Fireflies must not set the learning rate.
 //
 // The learning rate is 0.01 sqrt(mean((yA - yB)^2 / 4)) (METHOD.md). One firefly of 1e8 in

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Float32 against float64 accumulation: the engine's SIMD combination (float32) on the example
 // frame against the scalar oracle instantiated on double, with the same per-pixel parameters,
 // in the paper's setting D with its 19x19 window. Prints and records the largest relative
@@ -15,12 +16,12 @@
 #include <string>
 #include <vector>
 
-#include "combination_oracle.hpp"
-#include "random_frame.hpp"
 #include "combination.hpp"
+#include "combination_oracle.hpp"
 #include "half_frame.hpp"
-#include "sspc/oiio/blender_passes.hpp"
 #include "parameter_network.hpp"
+#include "random_frame.hpp"
+#include "sspc/oiio/blender_passes.hpp"
 
 namespace sspc::testing {
 namespace {

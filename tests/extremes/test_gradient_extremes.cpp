@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The combination's gradient where the cross-bilateral weights misbehave numerically:
 // huge colour differences that underflow the weights, windows where every neighbour's weight
 // is ~0 and only the centre weight tau remains, and the smallest bandwidth the activation
@@ -14,9 +15,9 @@
 #include <string>
 #include <vector>
 
+#include "combination.hpp"
 #include "combination_oracle.hpp"
 #include "random_frame.hpp"
-#include "combination.hpp"
 
 namespace sspc::testing {
 namespace {

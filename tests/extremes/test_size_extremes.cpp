@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // correct() on degenerate and extreme image sizes: 1x1, a single row or column, images
 // smaller than the window, odd sizes, and one dimension past 8192. Each runs with the `fast`
 // and `paper` presets in setting D on random content (expect_sane_correction()'s checks) and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // correct() on frames full of the extremes renders have: black, constant and partly black frames,
 // fireflies, huge feature values, denormals, negative colours, NaN and ±Inf in every buffer
 // alone and together, degenerate normals and albedo, identical halves (learning rate 0) and

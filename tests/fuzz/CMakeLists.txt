@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 # The libFuzzer targets (SSPC_BUILD_FUZZERS, clang only): run them with scripts/fuzz.sh.
 # The OpenImageIO layer and the command's code are compiled with libFuzzer's coverage and
 # AddressSanitizer + UBSan (the engine, sspc::core, is not: it is covered by the sanitizer

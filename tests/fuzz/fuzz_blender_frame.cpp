@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // libFuzzer target over the way the sspc command reads a frame: the input bytes are a seed EXR,
 // taken through the same calls in the same order as run_sspc() (sspc_command.cpp) up to the
 // correction: header checks, the bit-exact base image, view layers and Blender pass

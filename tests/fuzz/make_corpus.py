@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Writes the fuzzer's seed corpus (tests/fuzz/corpus/): small crops of the example frame
 with its Blender multilayer layout, in the storage variants OpenEXR readers branch on.
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 # Tests of oiio_plugin: Blender pass resolution, the post_correct operator and the sspc command.
 find_package(GTest REQUIRED)
 include(GoogleTest)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Blender multilayer pass naming and the choice of noisy/denoised/feature passes (issue 3).
 #include "sspc/oiio/blender_passes.hpp"
 

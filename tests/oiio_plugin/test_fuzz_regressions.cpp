@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Inputs found by fuzzing (scripts/fuzz.sh, tests/fuzz/), kept as files in
 // tests/oiio_plugin/data/: each once crashed, hung or exhausted memory in the reading path.
 // Each must now be refused with an error naming the file, quickly and without allocating by

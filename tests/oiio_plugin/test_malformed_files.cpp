@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Damaged and inconsistent input files (issue 7): each must give an error naming the file (and
 // the pass where one is at fault), never a crash, and no output file. The bad files are made at
 // test time from the example frame: truncated at several points, empty, with a wrong magic

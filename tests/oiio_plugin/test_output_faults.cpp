@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Faults while the output is written (issue 7): the output directory disappears during the run,
 // the file system fills up during the write, the process is killed at any moment. Whatever
 // happens, the target name holds nothing, its old content or the complete new file; no

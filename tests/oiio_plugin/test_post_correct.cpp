@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // sspc::oiio::post_correct, the ImageBufAlgo-style operator: output layout, ROI, pixel types,
 // untouched inputs, and errors that name the buffer at fault.
 #include "sspc/oiio/post_correct.hpp"

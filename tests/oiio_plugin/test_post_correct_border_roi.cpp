@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // sspc::oiio::post_correct with ROIs that touch the image border: every corner, single rows
 // and columns along the edges, and ROIs that start outside the image. Training always uses
 // the whole image, so the ROI's pixels must be the whole-image correction's bit for bit, and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The `sspc` command end to end on the example frame (issue 3's Tests section): what the output
 // keeps and adds, the separate-file route, and every failure leaving no file behind.
 #include <OpenImageIO/color.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Helpers shared by the oiio_plugin tests: running the sspc binary, scratch directories, and
 // reading channels back from EXR files.
 #pragma once

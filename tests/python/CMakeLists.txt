@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 # Tests of the sspc Python module (pytest), one ctest test per file, labelled "python". They run
 # the interpreter the module was built for against the build tree's copy (<build>/python).
 get_target_property(python sspc_python SSPC_PYTHON_EXECUTABLE)
@@ -27,3 +28,10 @@ foreach(file IN LISTS test_files)
         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
     set_tests_properties(python.${name} PROPERTIES LABELS python TIMEOUT 300)
 endforeach()
+
+# The stubs' option regions and the add-on's option table are made from the module's tables
+# (scripts/generate_schema.py): this fails when a checked-in copy is out of date.
+add_test(NAME python.generated_schema
+    COMMAND ${CMAKE_COMMAND} -E env ${environment}
+            ${python} ${PROJECT_SOURCE_DIR}/scripts/generate_schema.py --check)
+set_tests_properties(python.generated_schema PROPERTIES LABELS python TIMEOUT 60)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Shared fixtures of the sspc Python tests: tiny options, synthetic frames, the example frame.
 
 Run by ctest (which sets PYTHONPATH to <build>/python, SSPC_CLI and SSPC_EXAMPLE_DATA), or by

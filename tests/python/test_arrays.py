@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """sspc.correct() on arrays: shapes, dtypes, strided views read in place, the result's layout."""
 
 import numpy as np

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """The same result as the `sspc` command on the example frame, bit for bit: correct_files()
 runs the command's file route, and correct() on the passes read with OpenImageIO gives the
 command's SSPC pass."""

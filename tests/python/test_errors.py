@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Bad inputs raise the right exception with a message that names the argument at fault."""
 
 import numpy as np

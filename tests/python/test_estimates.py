@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """The reference-free error estimates, the corrected halves and the auto preset from Python."""
 
 import numpy as np

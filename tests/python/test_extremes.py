@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """NaN, Inf and huge values through the Python layer: the output stays finite and the report's
 "non_finite" entries name each buffer that had any, with its counts (tests/extremes has the
 engine's own suite)."""

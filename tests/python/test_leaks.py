@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """No reference or memory leaks across 100 calls on a tiny image, on success and on errors."""
 
 import gc

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Every option of the table round-trips through every surface: sspc.Options, correct(),
 correct_files() and the `sspc` command (its --report and the output's sspc:* metadata) all
 take it by its one name (the command with dashes) and report the value given."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """sspc.Options, sspc.presets(), sspc.preset(), sspc.metrics and sspc.__version__."""
 
 import copy

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """The progress callback: increasing fractions on the calling thread, cancellation by returning
 False, exceptions raised in it, and Ctrl-C (KeyboardInterrupt) during a correction."""
 

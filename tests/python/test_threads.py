@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """The GIL is released while the engine computes: a thread running correct() leaves the main
 thread free to run Python code, and two corrections can run at once."""
 

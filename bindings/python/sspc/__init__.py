@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """sspc: self-supervised post-correction of denoised Monte Carlo renders.
 
 Back, Hua, Hachisuka, Moon, "Self-Supervised Post-Correction for Monte Carlo Denoising",

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """Image error metrics of the sspc core, so that Python reports the figures every tool reports.
 
 Each function takes two float arrays H x W x C (C >= 3; the first three channels are

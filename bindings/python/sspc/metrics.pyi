@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 import numpy.typing as npt
 
 def relmse(x: npt.ArrayLike, ref: npt.ArrayLike) -> float:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The kinds of buffer one half of a frame gives, and the two halves: how every surface
 // (the engine, the OpenImageIO operator, the command, Python) names an input buffer.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Strided views of float images: how callers hand pixels to sspc without copies.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Image error metrics shared by every tool, so all report the same figures.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The table of every option of Options: its one name (C++ member, Python keyword and
 // attribute, report key, Blender property; the command line spells it with dashes), its type,
 // range and a one-line description. The command line, the Python module, its stubs, the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Every knob of the post-correction, and the named presets that set them together.
 #pragma once
 

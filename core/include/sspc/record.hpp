@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Record: a JSON-shaped value (null, bool, number, string, list, keyed object). Reports are
 // made of records; one writer (to_json) turns them into JSON text, and the Python module
 // turns them into dicts and lists.

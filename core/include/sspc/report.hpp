@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // What a correction did: timings, losses, features, the non-finite values it repaired.
 #pragma once
 

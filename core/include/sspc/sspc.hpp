@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // sspc: self-supervised post-correction of denoised Monte Carlo renders
 // (Back, Hua, Hachisuka, Moon, SIGGRAPH 2022). The one header an application needs.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The passes of Blender multilayer EXR files: naming, the choice of each buffer, and loading.
 //
 // Blender (OPEN_EXR_MULTILAYER) names channels "<ViewLayer>.<Pass>.<R|G|B|A|X|Y|Z>", e.g.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Which channels of an ImageBuf hold a pass, found by OIIO channel names.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // A check of an OpenEXR file's header, made without OpenEXR before OpenEXR reads the file.
 //
 // OpenEXR 3.1 allocates by what a header declares before it finds out that the file is too

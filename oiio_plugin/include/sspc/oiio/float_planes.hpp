@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Chosen channels of an ImageBuf copied to float planes that sspc::ImageView can address.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The largest image sspc agrees to read, checked from a file's header before any pixel buffer
 // is allocated: a damaged or hostile header can declare a data window of billions of pixels,
 // and allocating buffers for it would abort the process (std::bad_alloc) or get it killed.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The render passes of one half (one seed) of a frame, as ImageBufs owned by the caller.
 #pragma once
 

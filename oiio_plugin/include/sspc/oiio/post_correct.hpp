@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // sspc::oiio::post_correct: the post-correction as an ImageBufAlgo-style operator.
 //
 //   sspc::oiio::PassBuffers a{&noisy_a, &denoised_a, &albedo_a, &normal_a};
