@@ -253,7 +253,7 @@ bool train_network(TrainedModel& result, const Frame& frame, const Options& opti
     const int count = int(patches.size());
     SplitMix64 rng(seed ^ 0x5EEDC0FFEEull);  // a stream apart from the initialisation
     if (options.warmup_step) {
-        std::vector<int> batch(size_t(std::min(options.batch_size, 16)));
+        std::vector<int> batch(size_t(std::min(options.batch_size, options.warmup_patches)));
         for (int& i : batch) i = int(rng.below(std::uint32_t(count)));
         result.warmup_loss += trainer.step(batch) / result.networks();
         ++result.adam_steps;

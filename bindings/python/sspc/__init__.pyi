@@ -39,7 +39,9 @@ class Options:
     hidden_width: int
     """Filters per hidden layer (multiples of 8 are fastest; 16: the paper)."""
     warmup_step: bool
-    """The official script's extra first Adam step on 16 random patches."""
+    """The official script's extra first Adam step on random patches."""
+    warmup_patches: int
+    """Patches of the warm-up step (at most batch_size)."""
     learning_rate_scale: float
     """Lr = scale * sqrt(mean((yA - yB)^2 / 4))."""
     seed: int
@@ -91,6 +93,7 @@ class Options:
         hidden_layers: int = ...,
         hidden_width: int = ...,
         warmup_step: bool = ...,
+        warmup_patches: int = ...,
         learning_rate_scale: float = ...,
         seed: int = ...,
         threads: int = ...,
@@ -162,6 +165,7 @@ def correct(
     hidden_layers: int = ...,
     hidden_width: int = ...,
     warmup_step: bool = ...,
+    warmup_patches: int = ...,
     learning_rate_scale: float = ...,
     seed: int = ...,
     threads: int = ...,
@@ -206,6 +210,7 @@ def correct_files(
     hidden_layers: int = ...,
     hidden_width: int = ...,
     warmup_step: bool = ...,
+    warmup_patches: int = ...,
     learning_rate_scale: float = ...,
     seed: int = ...,
     threads: int = ...,

@@ -27,7 +27,8 @@ struct Options {
     int batch_size = 16;      ///< patches per Adam step
     int hidden_layers = 8;    ///< 3x3 conv + ReLU layers before the output conv
     int hidden_width = 16;    ///< filters per hidden layer
-    bool warmup_step = true;  ///< the official script's extra first step on 16 random patches
+    bool warmup_step = true;  ///< the official script's extra first step on random patches
+    int warmup_patches = 16;  ///< patches of that step (at most batch_size), the script's 16
     float learning_rate_scale = 0.01f;  ///< lr = scale * sqrt(mean((yA - yB)^2 / 4))
     std::uint64_t seed = 0;             ///< network initialisation and patch shuffling
     int threads = 0;                    ///< 0: OpenMP's default
