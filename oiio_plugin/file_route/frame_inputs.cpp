@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "native_image.hpp"
 #include "sspc/oiio/blender_passes.hpp"
 #include "sspc/oiio/channel_selection.hpp"
 #include "sspc/oiio/exr_header_check.hpp"
@@ -66,14 +67,7 @@ bool read_exr_header(const std::string& filename, std::int64_t max_pixels, OIIO:
         return false;
     }
     spec = in->spec();
-    if (spec.deep) {
-        error = filename + ": deep images are not supported";
-        return false;
-    }
-    if (in->seek_subimage(1, 0)) {
-        error = filename + ": multi-part files are not supported (Blender writes one part)";
-        return false;
-    }
+    if (error = unsupported_layout(*in, filename); !error.empty()) return false;
     error = oiio::oversized_image(spec, filename, max_pixels, spec.pixel_bytes(true));
     return error.empty();
 }

@@ -55,6 +55,13 @@ int NativeImage::copy_channel(int from, const std::string& name) {
     return c;
 }
 
+std::string unsupported_layout(OIIO::ImageInput& in, const std::string& filename) {
+    if (in.spec().deep) return filename + ": deep images are not supported";
+    if (in.seek_subimage(1, 0))
+        return filename + ": multi-part files are not supported (Blender writes one part)";
+    return {};
+}
+
 bool read_native_image(const std::string& filename, std::int64_t max_pixels, NativeImage& out,
                        std::string& error) {
     error = oiio::exr_header_problem(filename, max_pixels);
@@ -67,14 +74,7 @@ bool read_native_image(const std::string& filename, std::int64_t max_pixels, Nat
     NativeImage image;
     image.spec = in->spec();
     OIIO::ImageSpec& spec = image.spec;
-    if (spec.deep) {
-        error = filename + ": deep images are not supported";
-        return false;
-    }
-    if (in->seek_subimage(1, 0)) {
-        error = filename + ": multi-part files are not supported (Blender writes one part)";
-        return false;
-    }
+    if (error = unsupported_layout(*in, filename); !error.empty()) return false;
     in->seek_subimage(0, 0);
     if (spec.channelformats.empty())
         spec.channelformats.assign(size_t(spec.nchannels), spec.format);

@@ -34,6 +34,10 @@ struct NativeImage {
     int copy_channel(int from, const std::string& name);
 };
 
+/// "<file>: deep images are not supported" (or multi-part files), "" for one flat part;
+/// leaves `in` on any subimage.
+std::string unsupported_layout(OIIO::ImageInput& in, const std::string& filename);
+
 /// Reads subimage 0 of `filename` without any conversion. Returns false with `error` naming
 /// the file ("a.exr: cannot read pixels: ...") for unreadable, deep or multi-part files and for
 /// data windows of more than `max_pixels` pixels (refused before anything is allocated).
