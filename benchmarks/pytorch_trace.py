@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Traces the paper preset step by step against an independent PyTorch implementation.
 
-The PyTorch side is written from ../shared/docs/METHOD.md alone (nothing of core/ is used):
+The PyTorch side is written from docs/METHOD.md alone (nothing of core/ is used):
 patches on the stride-64 grid read through the mirror rule, the network with autograd, the
 combination g of setting D with its analytic backward (checked by --self-check), the loss
 against the other half, Keras' Adam, one warm-up step and 20 epochs, inference on the whole

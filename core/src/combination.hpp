@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The combination function g (Eqs. 1-3 of the supplementary) with its analytic backward.
+// The combination function g (docs/METHOD.md, "Combination g") with its analytic backward.
 // The network predicts per-pixel raw parameters; this unit turns them into the corrected
 // colour, and in training also into the loss against the other half and its gradient.
 #pragma once

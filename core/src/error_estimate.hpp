@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The reference-free error estimate of the supplementary's section 1, and the safety net
+// The reference-free error estimate (docs/METHOD.md, the loss's identity), and the safety net
 // built on it.
 //
 // A candidate image c computed from half h alone (its noisy y_h, denoised z_h, features) is

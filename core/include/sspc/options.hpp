@@ -12,7 +12,7 @@
 
 namespace sspc {
 
-/// The four combination functions of the supplementary's ablation.
+/// The four combination functions of the supplementary's ablation (docs/METHOD.md).
 /// A: Eq. 1 (y + z_c - z_i), no cross-bilateral weights; B: Eq. 1 with Eq. 3 weights;
 /// C: Eq. 2 (learned slopes on z, albedo, normal), no weights; D: Eq. 2 with weights (paper).
 enum class Setting { A, B, C, D };
