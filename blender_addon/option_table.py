@@ -161,6 +161,14 @@ OPTIONS = {
         "max": None,
         "doc": "seconds auto_select may spend (0: no limit)",
     },
+    "allow_dependent_halves": {
+        "type": "bool",
+        "min": None,
+        "max": None,
+        "doc": (
+            "correct even when the two halves are the same image (for "
+            "experiments: the result and the estimates are then meaningless)"),
+    },
 }
 
 PRESETS = {
@@ -194,6 +202,7 @@ PRESETS = {
             "auto_select": False,
             "refit": False,
             "time_budget": 0.0,
+            "allow_dependent_halves": False,
         },
     },
     "balanced": {
@@ -226,6 +235,7 @@ PRESETS = {
             "auto_select": False,
             "refit": False,
             "time_budget": 0.0,
+            "allow_dependent_halves": False,
         },
     },
     "paper": {
@@ -256,6 +266,7 @@ PRESETS = {
             "auto_select": False,
             "refit": False,
             "time_budget": 0.0,
+            "allow_dependent_halves": False,
         },
     },
     "auto": {
@@ -290,6 +301,7 @@ PRESETS = {
             "auto_select": True,
             "refit": True,
             "time_budget": 0.0,
+            "allow_dependent_halves": False,
         },
     },
 }

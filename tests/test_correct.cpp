@@ -66,6 +66,37 @@ TEST(CorrectArguments, MissingNoisyImageIsNamed) {
     EXPECT_TRUE(f.untouched());
 }
 
+// The method's premise is two independent halves: the same noisy image twice (one file given
+// twice, a copy, one seed rendered twice) is refused unless allowed for an experiment.
+TEST(CorrectArguments, TheSameNoisyImageTwiceIsRefusedUnlessAllowed) {
+    Frame f(20, 20);
+    f.inputs.view(Half::B, BufferKind::Noisy) = f.inputs.view(Half::A, BufferKind::Noisy);
+    const Status s = correct(f.dst(), f.inputs, quick_options());
+    EXPECT_EQ(s.code, Status::Code::InvalidArgument);
+    EXPECT_NE(s.message.find("noisy_a and noisy_b are the same image"), std::string::npos)
+        << s.message;
+    EXPECT_NE(s.message.find("allow_dependent_halves"), std::string::npos) << s.message;
+    EXPECT_TRUE(f.untouched());
+
+    Options allowed = quick_options();
+    allowed.allow_dependent_halves = true;
+    Report report;
+    EXPECT_TRUE(correct(f.dst(), f.inputs, allowed, &report));
+    EXPECT_EQ(report.halves_difference, 0.0);
+}
+
+TEST(CorrectArguments, IndependentHalvesAndABlackFrameAreAccepted) {
+    Frame f(20, 20);
+    Report report;
+    ASSERT_TRUE(correct(f.dst(), f.inputs, quick_options(), &report));
+    EXPECT_GT(report.halves_difference, 1e-2);  // the frames' noise
+    // A black frame's halves are alike without being dependent (a fade to black).
+    std::vector<float> black(3 * 20 * 20, 0.0f);
+    for (Half h : kBothHalves)
+        f.inputs.view(h, BufferKind::Noisy) = ImageView::interleaved(black.data(), 20, 20, 3);
+    EXPECT_TRUE(correct(f.dst(), f.inputs, quick_options(), &report));
+}
+
 TEST(CorrectArguments, MismatchedSizeNamesBothImages) {
     Frame f(20, 20);
     RandomFrame other(20, 19, {}, 3);

@@ -6,9 +6,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <new>
 #include <numeric>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -257,6 +259,29 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
 
 }  // namespace
 
+// Below this relative difference the halves count as the same image: renders with one seed
+// are bit-identical (0), and a re-saved copy differs by rounding; independent halves differ
+// by their noise, far more.
+constexpr double kDependentHalves = 1e-4;
+
+// sum |y_A - y_B| / sum (|y_A| + |y_B|) over the pixels and RGB, non-finite samples skipped;
+// nothing for an all-black frame (whose halves are alike without being dependent).
+std::optional<double> halves_difference(const Inputs& in) {
+    const ImageView &a = in.view(Half::A, BufferKind::Noisy),
+                    &b = in.view(Half::B, BufferKind::Noisy);
+    double diff = 0.0, sum = 0.0;
+    for (int y = 0; y < a.height; ++y)
+        for (int x = 0; x < a.width; ++x)
+            for (int c = 0; c < 3; ++c) {
+                const double va = a.at(x, y, c), vb = b.at(x, y, c);
+                if (!std::isfinite(va) || !std::isfinite(vb)) continue;
+                diff += std::abs(va - vb);
+                sum += std::abs(va) + std::abs(vb);
+            }
+    if (sum == 0.0) return std::nullopt;
+    return diff / sum;
+}
+
 Status check_extra(const ExtraOutputs& extra, const ImageView& ref) {
     for (const auto& [name, view] : {std::pair{"corrected_a", &extra.corrected_a},
                                      std::pair{"corrected_b", &extra.corrected_b}}) {
@@ -284,6 +309,16 @@ Status correct(const MutableImageView& dst, const Inputs& inputs, const Options&
     Report& r = report ? *report : local;
     r = Report{};
     r.options = options;
+    const std::optional<double> difference = halves_difference(inputs);
+    r.halves_difference = difference.value_or(0.0);
+    if (difference && *difference < kDependentHalves && !options.allow_dependent_halves) {
+        char figure[32];
+        std::snprintf(figure, sizeof figure, "%.3g", r.halves_difference);
+        return Status::invalid(
+            std::string("noisy_a and noisy_b are the same image (relative difference ") + figure +
+            "): the two halves must be rendered with different seeds; allow_dependent_halves "
+            "corrects them anyway, for experiments");
+    }
     try {
         ThreadCountScope threads(options.threads);
         r.threads = omp_get_max_threads();

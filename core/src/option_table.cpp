@@ -81,6 +81,9 @@ const std::vector<Row>& rows() {
             "with auto_select: train the chosen model again on every tile and output that"),
         row("time_budget", &Options::time_budget, 0, kNoMax,
             "seconds auto_select may spend (0: no limit)"),
+        row("allow_dependent_halves", &Options::allow_dependent_halves, 0, 0,
+            "correct even when the two halves are the same image (for experiments: the "
+            "result and the estimates are then meaningless)"),
     };
     return kRows;
 }

@@ -35,6 +35,7 @@ Record Report::to_record() const {
         .set("warmup_loss", warmup_loss)
         .set("adam_steps", adam_steps)
         .set("learning_rate", learning_rate)
+        .set("halves_difference", halves_difference)
         .set("network_parameters", network_parameters)
         .set("network_inputs", network_inputs)
         .set("network_outputs", network_outputs)

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// A one-line progress bar on stderr (stage, fraction, ETA) for interactive terminals.
+// Progress on stderr: a redrawn one-line bar on a terminal, plain lines in a log or a pipe.
 #pragma once
 
 #include <chrono>
@@ -8,11 +8,13 @@
 
 namespace sspc::file_route {
 
-/// Draws "label [=====>    ]  45%  epoch 3/20  ETA 0:12" on stderr, redrawn at most ten
-/// times a second. Disabled (draws nothing) when stderr is not a terminal or when asked.
+/// On a terminal, draws "label [=====>    ]  45%  epoch 3/20  ETA 0:12" on stderr, redrawn at
+/// most ten times a second. When stderr is a file or a pipe (a farm log, CI), writes a line
+/// "sspc: label: 40% epoch 8/20, 0:03 elapsed, ETA 0:05" at every tenth of the work instead.
+/// Silent when asked (-q).
 class ProgressBar {
   public:
-    /// `enabled` false (e.g. -q) keeps the bar silent even on a terminal.
+    /// `enabled` false (e.g. -q) keeps it silent.
     ProgressBar(bool enabled, std::string label);
     ~ProgressBar();
 
@@ -28,7 +30,9 @@ class ProgressBar {
 
   private:
     bool enabled_;
+    bool terminal_;
     bool drawn_ = false;
+    int last_tenth_ = -1;  // the last tenth written as a line (not on a terminal)
     std::string label_;
     std::chrono::steady_clock::time_point start_;
     std::chrono::steady_clock::time_point last_draw_;

@@ -135,6 +135,10 @@ std::string check_request(const FileRequest& r) {
           separate(Half::B, BufferKind::Noisy) && separate(Half::B, BufferKind::Denoised)))
         return "give SEED_A.exr SEED_B.exr, or at least --noisy-a, --denoised-a, --noisy-b "
                "and --denoised-b";
+    if (!separate_only && same_file(r.seeds[0], r.seeds[1]) && !r.options.allow_dependent_halves)
+        return r.seeds[0] + " and " + r.seeds[1] +
+               " name the same file: the halves must be two renders with different seeds "
+               "(--allow-dependent-halves corrects them anyway, for experiments)";
     if (r.output.empty()) return "no output: give -o OUT.exr";
     if (lower_extension(r.output) != ".exr")
         return r.output + ": the output is an OpenEXR file; name it *.exr";

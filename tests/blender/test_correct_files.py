@@ -68,7 +68,7 @@ def test_bad_inputs_are_reported():
             ({"seed_a": SEED_A, "seed_b": os.path.join(WORK, "missing.exr"),
               "output": os.path.join(WORK, "x.exr")}, "no such file"),
             ({"seed_a": SEED_A, "seed_b": SEED_B, "output": ""}, "no file given"),
-            ({"seed_a": SEED_A, "seed_b": SEED_A, "output": os.path.join(WORK, "y.exr"),
+            ({"seed_a": SEED_A, "seed_b": SEED_B, "output": os.path.join(WORK, "y.exr"),
               "view_layer": "NoSuchLayer"}, "NoSuchLayer")):
         try:
             bpy.ops.sspc.correct_files(**kwargs)
@@ -112,6 +112,23 @@ def test_every_panel_option_goes_to_the_module_by_its_name():
     s.preset, s.time_budget = common.CHEAP.get("preset", "FAST"), 0.0
 
 
+def test_every_panel_option_round_trips_to_the_report():
+    # A value other than the paper's for each option the panel shows, through the operator
+    # into the module's report.
+    values = {"epochs": 2, "window": 3, "setting": "B", "time_budget": 2.5, "use_depth": True,
+              "seed": 12345, "threads": 1}
+    assert set(values) == set(addon.properties.ENGINE_OPTIONS)
+    s = common.configure(scene, use_custom=True, **values)
+    out = os.path.join(WORK, "round_trip.exr")
+    assert bpy.ops.sspc.correct_files(seed_a=SEED_A, seed_b=SEED_B, output=out) == {"FINISHED"}
+    used = addon.run_summary.last_summary.last_report["view_layers"][0]["options"]
+    paper = sspc_module().preset("paper")
+    for name, value in values.items():
+        assert getattr(paper, name) != value, name
+        assert used[name] == value, (name, used[name])
+    common.configure(scene, use_depth=False, time_budget=0.0, seed=0)
+
+
 def sspc_module():
     import sspc
     return sspc
@@ -121,6 +138,7 @@ checks = common.Checks()
 checks.run(test_panel_options_are_the_modules)
 checks.run(test_override_starts_from_the_presets_values)
 checks.run(test_every_panel_option_goes_to_the_module_by_its_name)
+checks.run(test_every_panel_option_round_trips_to_the_report)
 checks.run(test_same_pixels_as_the_command)
 checks.run(test_use_depth_reaches_the_module)
 checks.run(test_bad_inputs_are_reported)

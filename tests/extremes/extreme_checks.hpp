@@ -28,10 +28,12 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 /// the frame. Everything else (epochs, window, network, warm-up, learning rate, batch) is
 /// the preset's own. One thread: a frame this small gains nothing from two, and on a loaded
 /// machine OpenMP's barriers would then dominate the run time. Depth on: the frames give
-/// every buffer, and every one must survive the extremes.
+/// every buffer, and every one must survive the extremes. Dependent halves allowed: several
+/// extremes (a constant frame, a pure emitter, yA = yB) have two equal noisy images.
 inline Options preset_on_small_frame(const std::string& name, Setting setting) {
     Options o = *preset(name);
     o.use_depth = true;
+    o.allow_dependent_halves = true;
     o.setting = setting;
     o.patch_size = 16;
     o.patch_stride = 16;

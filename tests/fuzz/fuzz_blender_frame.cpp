@@ -48,6 +48,7 @@ sspc::file_route::FileRequest request(bool with_visibility_and_depth) {
     r.max_pixels = kMaxPixels;
     r.options = *sspc::preset("fast");
     r.options.threads = 1;
+    r.options.allow_dependent_halves = true;  // both seeds are the one fuzzed file
     if (with_visibility_and_depth) {
         r.visibility_pass = "AO";
         r.options.use_depth = true;

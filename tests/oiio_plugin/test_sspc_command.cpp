@@ -576,6 +576,42 @@ TEST(SspcCommand, EarlyStoppingWithoutHeldOutIsAUsageErrorNamingTheOption) {
     EXPECT_NE(r.err.find("early_stopping_patience needs held_out"), std::string::npos) << r.err;
 }
 
+// stderr here is a file, as in a farm log: progress comes as lines, not a redrawn bar.
+TEST(SspcCommand, ProgressReachesALogAsLines) {
+    ScratchDir dir;
+    const auto r = run_sspc(
+        {kSeedA, kSeedB, "-o", dir.file("out.exr"), "--preset", "fast", "--epochs", "2"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("sspc: ViewLayer:  40% epoch 1/2, "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("sspc: ViewLayer: 100% "), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find('\r'), std::string::npos) << "a terminal's bar in a log";
+    const auto quiet = run_sspc({kSeedA, kSeedB, "-o", dir.file("quiet.exr"), "--preset", "fast",
+                                 "--epochs", "1", "-q"});
+    EXPECT_EQ(quiet.err, "");
+}
+
+TEST(SspcCommand, OneSeedFileGivenTwiceIsRefusedAndNothingIsWritten) {
+    ScratchDir dir;
+    const std::string out = dir.file("out.exr");
+    const auto r = run_sspc({kSeedA, kSeedA, "-o", out, "--preset", "fast", "--epochs", "1"});
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("name the same file"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST(SspcCommand, ACopyOfSeedAAsSeedBIsRefusedAndNothingIsWritten) {
+    ScratchDir dir;
+    const std::string copy = dir.file("copy_of_A.exr"), out = dir.file("out.exr");
+    std::filesystem::copy_file(kSeedA, copy);
+    const auto r = run_sspc({kSeedA, copy, "-o", out, "--preset", "fast", "--epochs", "1"});
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_NE(r.err.find("noisy_a and noisy_b are the same image"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out));
+    const auto allowed = run_sspc({kSeedA, copy, "-o", out, "--preset", "fast", "--epochs", "1",
+                                   "--allow-dependent-halves", "-q"});
+    EXPECT_EQ(allowed.exit_code, 0) << allowed.err;
+}
+
 TEST(SspcCommand, AFormerSpellingIsAUsageErrorNamingTheNewOne) {
     const auto r = run_sspc({kSeedA, kSeedB, "-o", "x.exr", "--no-albedo"});
     EXPECT_EQ(r.exit_code, 2);

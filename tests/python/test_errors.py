@@ -112,3 +112,11 @@ def test_metrics_errors(frame):
         sspc.metrics.psnr(x, x[..., :2])
     with pytest.raises(TypeError, match=r"x is required \(got None\)"):
         sspc.metrics.mse(None, x)
+
+
+def test_the_same_noisy_image_twice_is_refused_unless_allowed(frame):
+    frame = dict(frame, noisy_b=frame["noisy_a"])
+    with pytest.raises(ValueError, match="noisy_a and noisy_b are the same image"):
+        run(frame)
+    _, report = run(frame, allow_dependent_halves=True)
+    assert report["halves_difference"] == 0.0

@@ -75,6 +75,9 @@ class Options:
     """With auto_select: train the chosen model again on every tile and output that."""
     time_budget: float
     """Seconds auto_select may spend (0: no limit)."""
+    allow_dependent_halves: bool
+    """Correct even when the two halves are the same image (for experiments: the result and
+    the estimates are then meaningless)."""
     # </generated>
     @property
     def preset(self) -> str:
@@ -109,6 +112,7 @@ class Options:
         auto_select: bool = ...,
         refit: bool = ...,
         time_budget: float = ...,
+        allow_dependent_halves: bool = ...,
         # </generated>
     ) -> None:
         """Options of `preset` with overrides (TypeError: bad name or type; ValueError: bad value)."""
@@ -181,6 +185,7 @@ def correct(
     auto_select: bool = ...,
     refit: bool = ...,
     time_budget: float = ...,
+    allow_dependent_halves: bool = ...,
     # </generated>
     halves: bool = False,
 ) -> Any:
@@ -226,6 +231,7 @@ def correct_files(
     auto_select: bool = ...,
     refit: bool = ...,
     time_budget: float = ...,
+    allow_dependent_halves: bool = ...,
     verbose: bool = False,
     quiet: bool = False,
     max_pixels: int = ...,

@@ -72,6 +72,11 @@ struct Options {
     /// Seconds `auto` may spend (0: no limit). It always finishes the first candidate, then
     /// tries the others only while the budget allows, and keeps the best one it finished.
     double time_budget = 0.0;
+    /// Correct halves that are not independent (noisy_a and noisy_b the same image, e.g. one
+    /// file given twice or two renders with one seed), which correct() otherwise refuses: the
+    /// method's premise is their independence, so the result and the estimates are then
+    /// meaningless. For experiments.
+    bool allow_dependent_halves = false;
     std::string preset = "paper";  ///< the preset these options started from (for reports)
 };
 
