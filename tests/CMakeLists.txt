@@ -26,8 +26,11 @@ add_executable(sspc_core_tests
     test_patch_grid.cpp
 )
 target_link_libraries(sspc_core_tests PRIVATE sspc::core_internals hwy::hwy GTest::gtest_main)
-# Fast: all but the repeated full corrections of CorrectDeterminism (minutes under ASan).
-set(slow_core_tests "CorrectDeterminism.*")
+# Fast: all but the tests that run full corrections again and again (CorrectDeterminism, and
+# the two auto tests that train every candidate of three frames or twice on 16 tiles): under
+# ASan each takes minutes, and on a loaded machine past any timeout, which tests the load, not
+# the code. The normal build runs them all.
+set(slow_core_tests "CorrectDeterminism.*:AutoPreset.TriesThePapersWindowOnlyWhenTheSmallerOneLoses:AutoPreset.ARefitThatDoesWorseOnTheHeldOutTilesGivesWayToTheHeldOutNetworks")
 gtest_discover_tests(sspc_core_tests TEST_FILTER "-${slow_core_tests}" DISCOVERY_TIMEOUT 60
     TEST_LIST sspc_fast_core_tests PROPERTIES LABELS core TIMEOUT 300)
 sspc_label_fast(sspc_fast_core_tests core)
