@@ -9,6 +9,7 @@ renders, made in the output folder so that keeping a seed is a rename on the sam
 import os
 import re
 import shutil
+import socket
 import tempfile
 
 import bpy
@@ -53,6 +54,41 @@ def seed_keep_paths(output):
     return stem + ".seed_A.exr", stem + ".seed_B.exr"
 
 
+# The seed-render folder of one frame: ".sspc-<frame>-<host>-<pid>-<random>" beside the
+# output, so that a later run can tell its own host's leftovers from a killed Blender.
+_WORKDIR = re.compile(r"^\.sspc-(\d+)-(.+)-(\d+)-[^-]+$")
+
+
+def _process_alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process
+        return True
+    return True
+
+
+def remove_debris(out_dir):
+    """Removes the seed-render folders that runs on this host left in `out_dir` when they
+    were killed (their process is gone); returns their paths. Folders of live processes, of
+    other hosts (a shared disk) and anything else are not touched."""
+    removed = []
+    host = socket.gethostname()
+    try:
+        names = os.listdir(out_dir)
+    except OSError:
+        return removed
+    for name in names:
+        m = _WORKDIR.match(name)
+        path = os.path.join(out_dir, name)
+        if (m and m.group(2) == host and int(m.group(3)) != os.getpid()
+                and not _process_alive(int(m.group(3))) and os.path.isdir(path)):
+            shutil.rmtree(path, ignore_errors=True)
+            removed.append(path)
+    return removed
+
+
 class FramePlan:
     """Everything one frame needs; workdir holds the seed renders until cleanup()."""
 
@@ -64,7 +100,9 @@ class FramePlan:
         out_dir = os.path.dirname(output)
         try:
             os.makedirs(out_dir, exist_ok=True)
-            self.workdir = tempfile.mkdtemp(prefix=".sspc-%d-" % frame, dir=out_dir)
+            self.removed_debris = remove_debris(out_dir)
+            prefix = ".sspc-%d-%s-%d-" % (frame, socket.gethostname(), os.getpid())
+            self.workdir = tempfile.mkdtemp(prefix=prefix, dir=out_dir)
         except OSError as e:
             raise SSPCError("Cannot write into the output folder %s: %s" % (out_dir, e))
         self.seed_a = os.path.join(self.workdir, "seed_A.exr")

@@ -153,6 +153,8 @@ class FramesRun(_Run):
                 self.log("frame %d: %s exists, skipped" % (frame, output))
                 continue
             self.plan = output_paths.FramePlan(frame, output, self.route, self.view_layer.name)
+            for path in self.plan.removed_debris:
+                self.log("removed %s, left by an interrupted run" % path)
             try:
                 seed_render.render_seeds(self.scene, self.view_layer, self.settings,
                                          self.plan, log=self.log)

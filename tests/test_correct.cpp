@@ -89,7 +89,7 @@ TEST(CorrectArguments, IndependentHalvesAndABlackFrameAreAccepted) {
     Frame f(20, 20);
     Report report;
     ASSERT_TRUE(correct(f.dst(), f.inputs, quick_options(), &report));
-    EXPECT_GT(report.halves_difference, 1e-2);  // the frames' noise
+    EXPECT_GT(report.halves_difference, 0.1);  // the frames' noise
     // A black frame's halves are alike without being dependent (a fade to black).
     std::vector<float> black(3 * 20 * 20, 0.0f);
     for (Half h : kBothHalves)

@@ -4,14 +4,11 @@
 #include <pybind11/stl.h>
 
 #include <cctype>
-#include <cmath>
-
 #include <climits>
+#include <cmath>
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
-#include <functional>
 #include <optional>
+#include <string>
 
 #include "record_python.hpp"
 #include "sspc/option_table.hpp"

@@ -259,27 +259,33 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
 
 }  // namespace
 
-// Below this relative difference the halves count as the same image: renders with one seed
-// are bit-identical (0), and a re-saved copy differs by rounding; independent halves differ
-// by their noise, far more.
-constexpr double kDependentHalves = 1e-4;
+// Halves whose every sample agrees within this relative difference count as the same image:
+// renders with one seed are bit-identical (0) and a re-saved copy differs by rounding (half
+// floats: 2^-11), while independent halves differ by their noise wherever there is any (on
+// the order of 1 somewhere in any lit frame). Noise-free pixels (the background, a visible
+// light) agree in independent halves too, which is why the largest difference decides.
+constexpr double kDependentHalves = 1e-3;
 
-// sum |y_A - y_B| / sum (|y_A| + |y_B|) over the pixels and RGB, non-finite samples skipped;
-// nothing for an all-black frame (whose halves are alike without being dependent).
+// The largest |y_A - y_B| / (|y_A| + |y_B|) over the samples (RGB), non-finite ones skipped;
+// nothing for a constant frame (black, or one flat colour), whose halves are alike without
+// being dependent.
 std::optional<double> halves_difference(const Inputs& in) {
     const ImageView &a = in.view(Half::A, BufferKind::Noisy),
                     &b = in.view(Half::B, BufferKind::Noisy);
-    double diff = 0.0, sum = 0.0;
+    double largest = 0.0;
+    bool constant = true;
+    const float first = a.at(0, 0, 0);
     for (int y = 0; y < a.height; ++y)
         for (int x = 0; x < a.width; ++x)
             for (int c = 0; c < 3; ++c) {
                 const double va = a.at(x, y, c), vb = b.at(x, y, c);
                 if (!std::isfinite(va) || !std::isfinite(vb)) continue;
-                diff += std::abs(va - vb);
-                sum += std::abs(va) + std::abs(vb);
+                constant = constant && va == first && vb == first;
+                const double sum = std::abs(va) + std::abs(vb);
+                if (sum > 0.0) largest = std::max(largest, std::abs(va - vb) / sum);
             }
-    if (sum == 0.0) return std::nullopt;
-    return diff / sum;
+    if (constant) return std::nullopt;
+    return largest;
 }
 
 Status check_extra(const ExtraOutputs& extra, const ImageView& ref) {

@@ -2,6 +2,7 @@
 #include "atomic_output_file.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -9,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <utility>
+#include <vector>
 
 #include "interrupt_guard.hpp"
 
@@ -21,7 +23,52 @@ std::string directory_of(const std::string& path) {
     return dir.empty() ? "." : dir.string();
 }
 
+std::string host_name() {
+    char host[256] = {};
+    if (gethostname(host, sizeof host - 1) != 0 || host[0] == '\0') return "localhost";
+    return host;
+}
+
+// "<name>.<host>.<pid>" begins every temporary name of this process for `name`.
+std::string temporary_stem(const std::string& name, const std::string& host, long pid) {
+    return "." + name + "." + host + "." + std::to_string(pid);
+}
+
+// The process that made temporary file `file` of target `name` on this host, or 0 when the
+// file is not such a temporary: ".<name>.<host>.<pid>[-k].sspc-tmp<ext>".
+long temporary_owner(const std::string& file, const std::string& name, const std::string& host,
+                     const std::string& ext) {
+    const std::string head = "." + name + "." + host + ".", tail = ".sspc-tmp" + ext;
+    if (file.size() <= head.size() + tail.size() || file.rfind(head, 0) != 0 ||
+        file.compare(file.size() - tail.size(), tail.size(), tail) != 0)
+        return 0;
+    const std::string middle = file.substr(head.size(), file.size() - head.size() - tail.size());
+    const std::string pid = middle.substr(0, middle.find('-'));
+    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) return 0;
+    return std::stol(pid);
+}
+
+bool process_alive(long pid) { return kill(pid_t(pid), 0) == 0 || errno == EPERM; }
+
 }  // namespace
+
+std::vector<std::string> remove_debris(const std::string& target) {
+    const std::filesystem::path path(target);
+    const std::string name = path.filename().string(), ext = path.extension().string();
+    const std::string host = host_name();
+    std::vector<std::string> removed;
+    std::error_code ec;
+    for (const auto& entry : std::filesystem::directory_iterator(directory_of(target), ec)) {
+        const std::string file = entry.path().filename().string();
+        const long owner = temporary_owner(file, name, host, ext);
+        if (owner <= 0 || owner == long(getpid()) || process_alive(owner)) continue;
+        if (entry.is_regular_file(ec) && std::filesystem::remove(entry.path(), ec))
+            removed.push_back(entry.path().string());
+    }
+    return removed;
+}
+
+namespace {}  // namespace
 
 AtomicOutputFile::~AtomicOutputFile() { discard(); }
 
@@ -40,8 +87,9 @@ bool AtomicOutputFile::reserve(const std::string& target, std::string& error) {
         return false;
     }
     const std::string dir_text = directory_of(target);
+    const std::string stem = temporary_stem(name, host_name(), long(getpid()));
     for (int attempt = 0; attempt < 100; ++attempt) {
-        std::string temporary_name = "." + name + "." + std::to_string(getpid());
+        std::string temporary_name = stem;
         if (attempt > 0) temporary_name.append("-").append(std::to_string(attempt));
         temporary_name.append(".sspc-tmp").append(path.extension().string());
         const std::string candidate = (dir / temporary_name).string();

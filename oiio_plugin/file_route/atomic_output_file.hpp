@@ -3,17 +3,25 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace sspc::file_route {
 
-/// Owns a temporary file "<dir>/.<name>.<pid>.sspc-tmp<ext>" next to a target path. The file
+/// Owns a temporary file "<dir>/.<name>.<host>.<pid>.sspc-tmp<ext>" next to a target path. The file
 /// is created empty by reserve() (proving the directory is writable before any long work) and
 /// stays open: the caller writes through descriptor() (checked_output_proxy.hpp), so what is
 /// renamed is the very file reserved, even if the directory was replaced meanwhile. commit()
 /// flushes it to disk and renames it onto the target, so the target is at every moment either
 /// absent, its old content or the complete new file, whatever happens to the process.
 /// Destroying an uncommitted AtomicOutputFile removes the temporary file, and so does a hard
-/// interrupt (interrupt_guard.hpp); only a SIGKILL or a crash can leave it behind.
+/// interrupt (interrupt_guard.hpp); only a SIGKILL or a crash can leave it behind, and
+/// remove_debris() then clears it on the next run.
+/// Removes the temporary files an earlier run left beside `target` when it was killed: those
+/// named as this host's AtomicOutputFile names them for `target` whose process is gone. Files
+/// of live processes, of other hosts (on a shared disk) and of any other name are not touched.
+/// Returns the files removed.
+std::vector<std::string> remove_debris(const std::string& target);
+
 class AtomicOutputFile {
   public:
     AtomicOutputFile() = default;

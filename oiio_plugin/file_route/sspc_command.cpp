@@ -173,6 +173,9 @@ bool rgb_planes(const OIIO::ImageBuf& buf, oiio::FloatPlanes& out, std::string& 
 std::string reserve_outputs(Run& run) {
     const FileRequest& r = run.request;
     std::string error;
+    for (const auto& [option, path] : named_outputs(r))
+        for (const std::string& file : remove_debris(path))
+            note(run, "removed " + file + ", left by an interrupted run");
     if (!run.output_file.reserve(r.output, error)) return error;
     if (!r.report.empty() && !run.report_file.reserve(r.report, error)) return error;
     if (!r.preview.empty() && !run.preview_file.reserve(r.preview, error)) return error;

@@ -118,7 +118,7 @@ def test_every_panel_option_round_trips_to_the_report():
     values = {"epochs": 2, "window": 3, "setting": "B", "time_budget": 2.5, "use_depth": True,
               "seed": 12345, "threads": 1}
     assert set(values) == set(addon.properties.ENGINE_OPTIONS)
-    s = common.configure(scene, use_custom=True, **values)
+    common.configure(scene, use_custom=True, **values)
     out = os.path.join(WORK, "round_trip.exr")
     assert bpy.ops.sspc.correct_files(seed_a=SEED_A, seed_b=SEED_B, output=out) == {"FINISHED"}
     used = addon.run_summary.last_summary.last_report["view_layers"][0]["options"]

@@ -71,6 +71,27 @@ def test_writes_seed_passes_plus_sspc():
                      add_compositor_node=False)
 
 
+def test_a_killed_runs_seed_folder_is_removed_by_the_next_run():
+    import socket
+    import subprocess
+    out_dir = os.path.join(WORK, "debris")
+    os.makedirs(out_dir)
+    host = socket.gethostname()
+    gone = subprocess.Popen(["true"])
+    gone.wait()  # reaped: a pid no process has
+    dead = os.path.join(out_dir, ".sspc-1-%s-%d-x1y2" % (host, gone.pid))
+    live = os.path.join(out_dir, ".sspc-1-%s-%d-x1y2" % (host, os.getpid()))
+    other_host = os.path.join(out_dir, ".sspc-1-render-node-7-%d-x1y2" % gone.pid)
+    for folder in (dead, live, other_host):
+        os.makedirs(folder)
+        open(os.path.join(folder, "seed_A.exr"), "w").close()
+    common.configure(scene, output_path=os.path.join(out_dir, "shot_"))
+    assert bpy.ops.sspc.render_frame() == {"FINISHED"}
+    assert not os.path.exists(dead)
+    assert os.path.isdir(live) and os.path.isdir(other_host)
+    assert os.path.isfile(os.path.join(out_dir, "shot_0001.exr"))
+
+
 def test_default_output_is_render_path_numbered():
     scene.render.filepath = os.path.join(WORK, "default", "render_###")
     common.configure(scene, output_path="", load_image=False, keep_seeds=False)
@@ -187,6 +208,7 @@ def test_needs_cycles():
 
 checks = common.Checks()
 checks.run(test_writes_seed_passes_plus_sspc)
+checks.run(test_a_killed_runs_seed_folder_is_removed_by_the_next_run)
 checks.run(test_default_output_is_render_path_numbered)
 checks.run(test_output_path_numbering_matches_blender)
 checks.run(test_settings_restored_after_error)

@@ -34,7 +34,9 @@ TEST(FuzzRegressions, StringAttributeLargerThanTheFileIsRefusedBeforeOpenExrRead
 
     ScratchDir dir;
     const sspc::file_route::RunResult r = sspc::test::run_sspc_in_process(
-        std::vector<std::string>{file, file, "-o", dir.file("out.exr")} + fast_options());
+        std::vector<std::string>{file, file, "-o", dir.file("out.exr"),
+                                 "--allow-dependent-halves"} +
+        fast_options());
     EXPECT_EQ(r.exit_code, 1);
     EXPECT_EQ(r.error.rfind(expected, 0), 0u) << r.error;
     EXPECT_TRUE(dir.entries().empty());
@@ -62,7 +64,9 @@ TEST(FuzzRegressions, ChannelListLongerThanDeclaredIsFollowedAsOpenExrReadsIt) {
         << problem;
     ScratchDir dir;
     const sspc::file_route::RunResult r = sspc::test::run_sspc_in_process(
-        std::vector<std::string>{file, file, "-o", dir.file("out.exr")} + fast_options());
+        std::vector<std::string>{file, file, "-o", dir.file("out.exr"),
+                                 "--allow-dependent-halves"} +
+        fast_options());
     EXPECT_EQ(r.exit_code, 1);
     EXPECT_EQ(r.error, problem);
     EXPECT_TRUE(dir.entries().empty());

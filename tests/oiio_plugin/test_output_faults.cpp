@@ -70,11 +70,18 @@ bool is_complete_output(const std::string& file, std::string& why) {
     return true;
 }
 
-// The temporary file of the sspc process `pid` writing `target` (atomic_output_file.hpp).
-std::string temporary_of(const std::string& target, int pid) {
+std::string host_name() {
+    char host[256] = {};
+    return gethostname(host, sizeof host - 1) == 0 && host[0] ? host : "localhost";
+}
+
+// The temporary file of the sspc process `pid` on host `host` writing `target`
+// (atomic_output_file.hpp).
+std::string temporary_of(const std::string& target, int pid,
+                         const std::string& host = host_name()) {
     const fs::path t(target);
-    return (t.parent_path() / ("." + t.filename().string() + "." + std::to_string(pid) +
-                               ".sspc-tmp" + t.extension().string()))
+    return (t.parent_path() / ("." + t.filename().string() + "." + host + "." +
+                               std::to_string(pid) + ".sspc-tmp" + t.extension().string()))
         .string();
 }
 
@@ -297,6 +304,42 @@ TEST(OutputFaults, KilledRunLeavesTheTargetOldOrCompleteAndTheInputsUntouched) {
     }
     // How often the write itself was caught depends on the machine's speed; not asserted.
     ::testing::Test::RecordProperty("runs_killed_mid_write", caught_mid_write);
+}
+
+// A pid no process has: a child's, once it has exited and been reaped.
+int dead_pid() {
+    const pid_t child = fork();
+    if (child == 0) _exit(0);
+    int status = 0;
+    waitpid(child, &status, 0);
+    return int(child);
+}
+
+TEST(OutputFaults, TheNextRunRemovesWhatAKilledRunLeftAndNothingElse) {
+    ScratchDir dir, logs;
+    const Inputs in(dir);
+    const std::string target = dir.file("out.exr");
+    const KillOutcome o =
+        kill_run(std::vector<std::string>{in.a, in.b, "-o", target} + fast_options(), target,
+                 Moment::WhenTheTemporaryFileAppears, logs);
+    if (o.killed) EXPECT_TRUE(fs::exists(o.temporary_path)) << o.temporary_path;
+    // Not debris: a live process's file (this test's), another host's, another target's.
+    const std::string live = temporary_of(target, int(getpid()));
+    const std::string other_host = temporary_of(target, dead_pid(), "render-node-7");
+    const std::string other_target = temporary_of(dir.file("other.exr"), dead_pid());
+    const std::string dead = temporary_of(target, dead_pid());
+    for (const std::string& f : {live, other_host, other_target, dead}) std::ofstream(f) << "x";
+
+    std::vector<std::string> args =
+        std::vector<std::string>{in.a, in.b, "-o", target} + fast_options();
+    std::erase(args, "-q");  // the removal is a note
+    const auto r = sspc::test::run_sspc(args);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_FALSE(fs::exists(dead));
+    EXPECT_NE(r.err.find("removed " + dead + ", left by an interrupted run"), std::string::npos)
+        << r.err;
+    if (o.killed) EXPECT_FALSE(fs::exists(o.temporary_path)) << o.temporary_path;
+    for (const std::string& f : {live, other_host, other_target}) EXPECT_TRUE(fs::exists(f)) << f;
 }
 
 }  // namespace

@@ -579,14 +579,14 @@ TEST(SspcCommand, EarlyStoppingWithoutHeldOutIsAUsageErrorNamingTheOption) {
 // stderr here is a file, as in a farm log: progress comes as lines, not a redrawn bar.
 TEST(SspcCommand, ProgressReachesALogAsLines) {
     ScratchDir dir;
-    const auto r = run_sspc(
-        {kSeedA, kSeedB, "-o", dir.file("out.exr"), "--preset", "fast", "--epochs", "2"});
+    const auto r =
+        run_sspc({kSeedA, kSeedB, "-o", dir.file("out.exr"), "--preset", "fast", "--epochs", "2"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.err.find("sspc: ViewLayer:  40% epoch 1/2, "), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("sspc: ViewLayer: 100% "), std::string::npos) << r.err;
     EXPECT_EQ(r.err.find('\r'), std::string::npos) << "a terminal's bar in a log";
-    const auto quiet = run_sspc({kSeedA, kSeedB, "-o", dir.file("quiet.exr"), "--preset", "fast",
-                                 "--epochs", "1", "-q"});
+    const auto quiet = run_sspc(
+        {kSeedA, kSeedB, "-o", dir.file("quiet.exr"), "--preset", "fast", "--epochs", "1", "-q"});
     EXPECT_EQ(quiet.err, "");
 }
 

@@ -58,9 +58,9 @@ struct Report {
     double warmup_loss = 0.0;            ///< loss of the warm-up step (when it ran)
     int adam_steps = 0;
     double learning_rate = 0.0;
-    /// sum |y_A - y_B| / sum (|y_A| + |y_B|) over the pixels and RGB: 0 for the same image
-    /// twice (refused unless options.allow_dependent_halves) and for an all-black frame;
-    /// independent halves differ by their noise.
+    /// The largest |y_A - y_B| / (|y_A| + |y_B|) over the samples: 0 for the same image twice
+    /// (refused below 1e-3 unless options.allow_dependent_halves) and for a constant frame;
+    /// independent halves differ by their noise (on the order of 1 somewhere).
     double halves_difference = 0.0;
     long long network_parameters = 0;
     int network_inputs = 0;   ///< input channels of the parameter network
