@@ -83,7 +83,8 @@ std::string wrapped(std::string_view text, size_t indent, size_t width) {
             out += line + "\n" + std::string(indent, ' ');
             line.clear();
         }
-        line += (line.empty() ? "" : " ") + std::string(word);
+        if (!line.empty()) line += ' ';
+        line += word;
         start = end + 1;
     }
     return out + line + "\n";
@@ -129,7 +130,7 @@ std::string field_entries(std::string_view section) {
         if (f.name == "output") head = "-o, " + head;
         if (f.name == "verbose") head = "-v, " + head;
         if (f.name == "quiet") head = "-q, " + head;
-        if (!f.metavar.empty()) head += " " + std::string(f.metavar);
+        if (!f.metavar.empty()) head.append(" ").append(f.metavar);
         std::string doc(f.doc);
         if (f.type == FieldType::Count)
             doc += " (default " + std::to_string(FileRequest{}.*std::get<2>(f.member)) + ")";

@@ -37,6 +37,8 @@ namespace fs = std::filesystem;
 
 // Everything the stages of one run share, filled stage by stage.
 struct Run {
+    Run(const FileRequest& r, const RunHooks& h) : request(r), hooks(h) {}
+
     const FileRequest& request;
     const RunHooks& hooks;
     AtomicOutputFile output_file, report_file, preview_file;
@@ -419,7 +421,7 @@ RunResult run_sspc(const FileRequest& request, const RunHooks& hooks) {
     if (std::string problem = check_request(request); !problem.empty())
         return failed(problem, kExitUsage);
     if (request.options.threads > 0) OIIO::attribute("threads", request.options.threads);
-    Run run{request, hooks};
+    Run run(request, hooks);
     using Stage = std::string (*)(Run&);
     for (Stage stage : {reserve_outputs, read_headers, load_inputs, load_references, correct_layers,
                         write_outputs, commit_outputs}) {
