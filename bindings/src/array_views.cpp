@@ -4,6 +4,8 @@
 #include <climits>
 #include <cstdint>
 
+#include "errors.hpp"
+
 namespace py = pybind11;
 
 namespace sspc::python {
@@ -57,9 +59,7 @@ bool viewable_in_place(const py::array& a) {
 InputImage::InputImage(py::handle obj, const std::string& name, ImageKind kind) {
     if (obj.is_none()) throw py::type_error(name + " is required (got None)");
     array_ = py::array::ensure(obj);
-    if (!array_)
-        throw py::type_error(name + " must be a NumPy array (got " +
-                             std::string(py::str(py::type::handle_of(obj).attr("__name__"))) + ")");
+    if (!array_) throw py::type_error(name + " must be a NumPy array (got " + type_name(obj) + ")");
     const py::dtype dt = array_.dtype();
     if (dt.kind() != 'f' || (dt.itemsize() != 2 && dt.itemsize() != 4 && dt.itemsize() != 8))
         throw py::value_error(name + " has dtype " + std::string(py::str(dt.attr("name"))) +

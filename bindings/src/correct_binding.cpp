@@ -6,8 +6,6 @@
 #include <array>
 #include <optional>
 #include <string>
-#include <utility>
-#include <vector>
 
 #include "array_views.hpp"
 #include "bindings.hpp"
@@ -64,13 +62,11 @@ sizes and option values (the core's message, naming the argument), sspc.Cancelle
 RuntimeError for internal failures (e.g. out of memory).
 )doc";
 
-// The buffers correct() takes positionally: the required kinds, each for A then B.
-std::vector<std::pair<Half, BufferKind>> positional_buffers() {
-    std::vector<std::pair<Half, BufferKind>> names;
-    for (BufferKind k : kAllBufferKinds)
-        if (buffer_kind_required(k))
-            for (Half h : kBothHalves) names.emplace_back(h, k);
-    return names;
+// How many images correct() takes positionally: the required kinds, each for A then B.
+size_t positional_images() {
+    size_t count = 0;
+    for (BufferKind k : kAllBufferKinds) count += buffer_kind_required(k) ? kBothHalves.size() : 0;
+    return count;
 }
 
 // The image argument of buffer (h, k): positional or keyword; None when not given.
@@ -96,7 +92,7 @@ py::object take(py::dict& kwargs, const char* name, py::object fallback) {
 }
 
 py::tuple correct(const py::args& args, const py::kwargs& keywords) {
-    const size_t max_positional = positional_buffers().size();
+    const size_t max_positional = positional_images();
     if (args.size() > max_positional)
         throw py::type_error("correct() takes at most " + std::to_string(max_positional) +
                              " positional arguments (the noisy and denoised images)");
@@ -113,9 +109,7 @@ py::tuple correct(const py::args& args, const py::kwargs& keywords) {
     const py::object progress = take(kwargs, "progress", py::none());
     const py::object halves_obj = take(kwargs, "halves", py::bool_(false));
     if (!PyUnicode_Check(preset.ptr()))
-        throw py::type_error("preset must be a str (got " +
-                             std::string(py::str(py::type::handle_of(preset).attr("__name__"))) +
-                             ")");
+        throw py::type_error("preset must be a str (got " + type_name(preset) + ")");
     if (!PyBool_Check(halves_obj.ptr())) throw py::type_error("halves must be True or False");
     const bool halves = halves_obj.ptr() == Py_True;
     const sspc::Options options = options_from(options_obj, py::str(preset), kwargs);

@@ -5,6 +5,10 @@ namespace py = pybind11;
 
 namespace sspc::python {
 
+std::string type_name(py::handle value) {
+    return py::str(py::type::handle_of(value).attr("__name__"));
+}
+
 void raise_os_error(const std::string& message) {
     PyErr_SetString(PyExc_OSError, message.c_str());
     throw py::error_already_set();

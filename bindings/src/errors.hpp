@@ -15,6 +15,9 @@ class CancelledError : public std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
+/// The name of `value`'s Python type ("str", "int"), for TypeError messages.
+std::string type_name(pybind11::handle value);
+
 /// Raises OSError(message) in Python (pybind11 has no C++ type for it). Call with the GIL held.
 [[noreturn]] void raise_os_error(const std::string& message);
 

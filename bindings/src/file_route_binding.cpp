@@ -51,10 +51,6 @@ inconsistent arguments, OSError for unreadable, unsuitable or unwritable files (
 command's message, naming the file and pass), sspc.Cancelled.
 )doc";
 
-std::string type_name(py::handle value) {
-    return py::str(py::type::handle_of(value).attr("__name__"));
-}
-
 // A str or os.PathLike as a file-system string (TypeError otherwise).
 std::string path_text(const std::string& name, py::handle value) {
     if (!PyUnicode_Check(value.ptr()) && !PyObject_HasAttrString(value.ptr(), "__fspath__"))

@@ -4,12 +4,12 @@
 #include <pybind11/stl.h>
 
 #include <cctype>
-#include <climits>
 #include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
 
+#include "errors.hpp"
 #include "record_python.hpp"
 #include "sspc/option_table.hpp"
 
@@ -18,10 +18,6 @@ namespace py = pybind11;
 namespace sspc::python {
 
 namespace {
-
-std::string type_name(py::handle value) {
-    return py::str(py::type::handle_of(value).attr("__name__"));
-}
 
 // A Python value as option `info`'s value; TypeError / ValueError naming the option.
 sspc::OptionValue option_value(const sspc::OptionInfo& info, py::handle v) {
@@ -119,9 +115,8 @@ py::list option_table() {
         const bool ranged =
             info.type == sspc::OptionType::Int || info.type == sspc::OptionType::Real;
         row["min"] = ranged ? py::object(py::float_(info.min)) : py::object(py::none());
-        row["max"] = ranged && std::isfinite(info.max) && info.max < INT_MAX
-                         ? py::object(py::float_(info.max))
-                         : py::object(py::none());
+        row["max"] = ranged && std::isfinite(info.max) ? py::object(py::float_(info.max))
+                                                       : py::object(py::none());
         row["doc"] = std::string(info.doc);
         rows.append(row);
     }

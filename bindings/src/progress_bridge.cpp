@@ -5,6 +5,8 @@
 
 #include <utility>
 
+#include "errors.hpp"
+
 namespace py = pybind11;
 
 namespace sspc::python {
@@ -21,8 +23,7 @@ bool on_main_thread() {
 ProgressBridge::ProgressBridge(py::object callback) : callback_(std::move(callback)) {
     if (!callback_.is_none() && !PyCallable_Check(callback_.ptr()))
         throw py::type_error("progress must be a callable progress(fraction, stage) or None (got " +
-                             std::string(py::str(py::type::handle_of(callback_).attr("__name__"))) +
-                             ")");
+                             type_name(callback_) + ")");
     check_signals_ = on_main_thread();
 }
 

@@ -1,5 +1,4 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include <climits>
 #include <cmath>
 #include <string>
 
@@ -9,8 +8,6 @@
 namespace sspc {
 
 namespace {
-
-std::string number_text(double v) { return option_value_text(v); }
 
 struct PresetEntry {
     const char* name;
@@ -126,11 +123,9 @@ std::string validate(const Options& o) {
         if (x >= info.min && x <= info.max) continue;  // false for NaN
         const std::string got = " (got " + option_value_text(v) + ")";
         if (std::isinf(info.max))
-            return std::string(info.name) + " must be >= " + number_text(info.min) + got;
-        if (info.max >= INT_MAX)
-            return std::string(info.name) + " must be >= " + number_text(info.min) + got;
-        return std::string(info.name) + " must be in [" + number_text(info.min) + ", " +
-               number_text(info.max) + "]" + got;
+            return std::string(info.name) + " must be >= " + option_value_text(info.min) + got;
+        return std::string(info.name) + " must be in [" + option_value_text(info.min) + ", " +
+               option_value_text(info.max) + "]" + got;
     }
     if (o.window % 2 == 0) return "window must be odd (got " + std::to_string(o.window) + ")";
     if (o.early_stopping_patience > 0 && !o.held_out)

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <optional>
 #include <string_view>
 #include <tuple>
@@ -114,8 +115,8 @@ std::string option_entries() {
         }
         if (o.type == OptionType::Int || o.type == OptionType::Real) {
             const std::string lo = sspc::option_value_text(o.min);
-            doc += o.max >= 2147483647.0 ? " (>= " + lo + ")"
-                                         : " (" + lo + ".." + sspc::option_value_text(o.max) + ")";
+            doc += std::isinf(o.max) ? " (>= " + lo + ")"
+                                     : " (" + lo + ".." + sspc::option_value_text(o.max) + ")";
         }
         s += entry(head, doc);
     }

@@ -33,7 +33,8 @@ using OptionValue = std::variant<bool, long long, std::uint64_t, double, std::st
 struct OptionInfo {
     std::string_view name;  ///< "early_stopping_patience"
     OptionType type;
-    double min = 0.0, max = 0.0;  ///< the valid range of Int and Real options
+    double min = 0.0, max = 0.0;  ///< the valid range of Int and Real options (max: +inf
+                                  ///< when unbounded; an Int is still at most INT_MAX)
     std::string_view doc;         ///< one line for help texts and tooltips
 };
 
