@@ -28,21 +28,15 @@ OIIO::TypeDesc NativeImage::channel_format(int c) const {
 int NativeImage::set_channel(const std::string& name, OIIO::TypeDesc format, const float* values) {
     std::vector<std::byte> plane(pixel_count() * format.size());
     OIIO::convert_pixel_values(OIIO::TypeFloat, values, format, plane.data(), int(pixel_count()));
-    int c = find_channel(name);
-    if (c < 0) {
-        c = spec.nchannels++;
-        spec.channelnames.push_back(name);
-        spec.channelformats.push_back(format);
-        planes.emplace_back();
-    }
-    spec.channelformats[size_t(c)] = format;
-    planes[size_t(c)] = std::move(plane);
-    return c;
+    return put_channel(name, format, std::move(plane));
 }
 
 int NativeImage::copy_channel(int from, const std::string& name) {
-    const OIIO::TypeDesc format = channel_format(from);
-    std::vector<std::byte> plane = planes[size_t(from)];
+    return put_channel(name, channel_format(from), planes[size_t(from)]);
+}
+
+int NativeImage::put_channel(const std::string& name, OIIO::TypeDesc format,
+                             std::vector<std::byte> plane) {
     int c = find_channel(name);
     if (c < 0) {
         c = spec.nchannels++;

@@ -32,6 +32,9 @@ struct NativeImage {
     /// Adds channel `name` (or replaces it) as a bit-exact copy of channel `from` with its
     /// format. Returns the new channel's index.
     int copy_channel(int from, const std::string& name);
+    /// Adds channel `name` (or replaces it, keeping its position) holding `plane`, samples of
+    /// `format`. Returns the channel's index.
+    int put_channel(const std::string& name, OIIO::TypeDesc format, std::vector<std::byte> plane);
 };
 
 /// "<file>: deep images are not supported" (or multi-part files), "" for one flat part;
