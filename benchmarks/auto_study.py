@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-trade = importlib.machinery.SourceFileLoader("trade", str(HERE / "trade")).load_module()
+trade = importlib.machinery.SourceFileLoader("trade", str(HERE / "trade.py")).load_module()
 LAYERS = ["Composite.Combined", "ViewLayer.Combined", "ViewLayer.Denoising Albedo",
           "ViewLayer.Denoising Normal", "ViewLayer.AO"]
 

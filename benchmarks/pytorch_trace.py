@@ -37,7 +37,7 @@ except ImportError:
     sys.exit("pytorch_trace: needs PyTorch for /usr/bin/python3 (apt-get install python3-torch)")
 
 HERE = Path(__file__).resolve().parent
-trade = importlib.machinery.SourceFileLoader("trade", str(HERE / "trade")).load_module()
+trade = importlib.machinery.SourceFileLoader("trade", str(HERE / "trade.py")).load_module()
 LAYERS = ["Composite.Combined", "ViewLayer.Combined", "ViewLayer.Denoising Albedo",
           "ViewLayer.Denoising Normal", "ViewLayer.AO"]
 PATCH, STRIDE, BATCH, WINDOW = 128, 64, 16, 19

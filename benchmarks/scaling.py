@@ -49,7 +49,7 @@ OPTION_FIELDS = ("window", "patch_size", "patch_stride", "batch_size", "hidden_l
 
 def load_trade():
     """The trade script's EXR reader (one module, no copy of its code)."""
-    path = str(REPO / "benchmarks" / "trade")
+    path = str(REPO / "benchmarks" / "trade.py")
     spec = spec_from_loader("sspc_trade", SourceFileLoader("sspc_trade", path))
     mod = module_from_spec(spec)
     spec.loader.exec_module(mod)
