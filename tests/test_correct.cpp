@@ -179,6 +179,54 @@ TEST(CorrectProgress, ReturningFalseCancelsPromptlyAndWritesNothing) {
     EXPECT_TRUE(f.untouched());
 }
 
+// Every call of a complete run; the last is the final "done", after the output is written.
+int progress_calls(Frame& f, const Options& o) {
+    int calls = 0;
+    const Status s = correct(f.dst(), f.inputs, o, nullptr, [&](float, std::string_view) {
+        ++calls;
+        return true;
+    });
+    EXPECT_TRUE(s) << s.message;
+    return calls;
+}
+
+TEST(CorrectProgress, ACancelAtAnyCallIsTheLastCallAndWritesNothing) {
+    Options held_out = quick_options();
+    held_out.held_out = true;
+    held_out.early_stopping_patience = 1;
+    for (const Options& o : {quick_options(), held_out}) {
+        Frame complete(64, 40);
+        const int calls = progress_calls(complete, o);
+        ASSERT_GT(calls, 10);
+        for (int cancel_at = 1; cancel_at < calls; ++cancel_at) {
+            Frame f(64, 40);
+            int seen = 0;
+            const Status s = correct(f.dst(), f.inputs, o, nullptr,
+                                     [&](float, std::string_view) { return ++seen < cancel_at; });
+            EXPECT_EQ(s.code, Status::Code::Cancelled) << "cancelled at call " << cancel_at;
+            EXPECT_EQ(seen, cancel_at) << "calls after the cancel";
+            EXPECT_TRUE(f.untouched()) << "cancelled at call " << cancel_at;
+        }
+    }
+}
+
+// A cancel is obeyed within one checkpoint's work, so none may cover much: an Adam step is
+// asked between passes of a few patch images, the inference after every network layer and
+// every band of at most 65536 pixels of the combination (with a 256-pixel-wide frame: 256
+// rows).
+TEST(CorrectProgress, LongUnitsOfWorkAreSplitByCheckpoints) {
+    Options o = quick_options();
+    o.epochs = 1;
+    o.patch_stride = 128;  // 2 x 4 patches of 32^2 on 256 x 512
+    o.batch_size = 8;      // one step of 16 patch images (A's and B's): 4 passes
+    o.warmup_step = false;
+    Frame f(256, 512);
+    const int passes = 4, layers = o.hidden_layers + 1, bands = 2;  // per half
+    const int units = 3;  // the Adam step, the network's inference, the combination
+    // start, units, checkpoints (A and B go through the network together), "done".
+    EXPECT_GE(progress_calls(f, o), 1 + units + passes + layers + 2 * bands + 1);
+}
+
 TEST(CorrectDeterminism, RepeatedRunsGiveTheSameBits) {
     Frame f(40, 33);
     Options o = quick_options();

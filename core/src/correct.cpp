@@ -158,12 +158,19 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
     const int stride = options.held_out ? options.patch_size : options.patch_stride;
     const Region domain =
         patch_domain(width, height, options.patch_size, stride, largest_window(options) / 2);
-    Frame frame{HalfFrame(used_views(in, Half::A, options), domain),
+    RunProgress run_progress(progress, options.auto_select
+                                           ? selection_units(options, width, height)
+                                           : training_units(options, width, height));
+    if (!run_progress.begin("preparing")) return Status::cancelled();
+    HalfFrame half_a(used_views(in, Half::A, options), domain);
+    if (!run_progress.checkpoint()) return Status::cancelled();
+    Frame frame{std::move(half_a),
                 HalfFrame(used_views(in, Half::B, options), domain),
                 width,
                 height,
                 0.0f,
                 {}};
+    if (!run_progress.checkpoint()) return Status::cancelled();
     frame.learning_rate = learning_rate(frame, options.learning_rate_scale);
     frame.relative = relative_weights(frame.a, frame.b);
     report.learning_rate = frame.learning_rate;
@@ -171,19 +178,12 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
     const Features given = frame.a.features();
     timer.lap("prepare");
 
-    const int total = options.auto_select ? selection_ticks(options, width, height)
-                                          : training_ticks(options, width, height);
-    int done = 0;
-    const TickFn tick = [&](const std::string& stage) {
-        ++done;
-        return !progress || progress(std::min(1.0f, float(done) / float(total)), stage);
-    };
-    if (progress && !progress(0.0f, "training")) return Status::cancelled();
+    if (!run_progress.begin("training")) return Status::cancelled();
 
     TrainedModel trained;
     if (options.auto_select) {
         if (!select_model(trained, report.candidates, report.selection, frame, given, options,
-                          start, timer, tick))
+                          start, timer, run_progress))
             return Status::cancelled();
     } else {
         Model model;
@@ -191,7 +191,8 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
         model.hidden_layers = options.hidden_layers;
         model.hidden_width = options.hidden_width;
         model.features = given;
-        if (!train_model(trained, frame, model, options, timer, tick)) return Status::cancelled();
+        if (!train_model(trained, frame, model, options, timer, run_progress))
+            return Status::cancelled();
     }
     report.features = trained.model.features.names();
     report.loss_per_epoch = trained.loss_per_epoch;
@@ -211,6 +212,7 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
     ErrorEstimates& est = report.estimates;
     est.noisy = estimate_halves(frame, HalfImage::Noisy);
     est.denoised = estimate_halves(frame, HalfImage::Denoised);
+    if (!run_progress.checkpoint()) return Status::cancelled();
     est.corrected = trained.estimate;
     est.held_out = trained.held_out;
     if (options.safety_net) {
@@ -233,6 +235,7 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
     }
     est.valid = true;
     timer.lap("estimates");
+    if (!run_progress.checkpoint()) return Status::cancelled();  // before writing anything
 
     const size_t pixels = size_t(width) * height;
     for (int c = 0; c < 3; ++c)

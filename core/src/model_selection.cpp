@@ -91,20 +91,20 @@ int largest_window(const Options& options) {
     return options.auto_select ? std::max(options.window, kWideWindow) : options.window;
 }
 
-int selection_ticks(const Options& options, int width, int height) {
+int selection_units(const Options& options, int width, int height) {
     // Every candidate's first network, then the refit's attempts and (when they fail, or
     // without a refit) the chosen model's other networks.
-    const int per_network = network_ticks(options, width, height);
-    const int networks = training_ticks(options, width, height) / per_network;
+    const int per_network = network_units(options, width, height);
+    const int networks = training_units(options, width, height) / per_network;
     int refit = 0;
     for (int attempt = 0; options.refit && attempt < kRefitAttempts; ++attempt)
-        refit += training_ticks(refit_options(options, attempt), width, height);
+        refit += training_units(refit_options(options, attempt), width, height);
     return int(std::size(kOrder)) * per_network + refit + (networks - 1) * per_network;
 }
 
 bool select_model(TrainedModel& best, std::vector<CandidateModel>& candidates, std::string& why,
                   const Frame& frame, const Features& given, const Options& options,
-                  Clock::time_point started, StageTimer& timer, const TickFn& tick) {
+                  Clock::time_point started, StageTimer& timer, RunProgress& progress) {
     Model base;
     base.window = options.window;
     base.hidden_layers = options.hidden_layers;
@@ -133,7 +133,7 @@ bool select_model(TrainedModel& best, std::vector<CandidateModel>& candidates, s
         }
         TrainedModel trained;
         start_model(trained, frame, model, options);
-        if (!train_network(trained, frame, options, timer, tick)) return false;
+        if (!train_network(trained, frame, options, timer, progress)) return false;
         last_seconds = trained.seconds;
         entry.epochs_run = trained.epochs_run;
         entry.estimate = trained.estimate;
@@ -171,7 +171,7 @@ bool select_model(TrainedModel& best, std::vector<CandidateModel>& candidates, s
             const Options o = refit_options(options, attempt);
             if (attempt > 0 && size_t(o.batch_size / 2) >= tiles) break;  // the same batches
             TrainedModel refit;
-            if (!train_model(refit, frame, best.model, o, timer, tick)) return false;
+            if (!train_model(refit, frame, best.model, o, timer, progress)) return false;
             const double there =
                 estimate_over(refit.corrected_a, refit.corrected_b, frame, best.predicted);
             std::snprintf(buf, sizeof buf, "%.4g", there);
@@ -189,7 +189,7 @@ bool select_model(TrainedModel& best, std::vector<CandidateModel>& candidates, s
         why += ", so the held-out networks correct the frame";
     }
     while (best.networks_trained < best.networks()) {
-        if (!train_network(best, frame, options, timer, tick)) return false;
+        if (!train_network(best, frame, options, timer, progress)) return false;
         candidates[chosen].epochs_run = best.epochs_run;
         candidates[chosen].seconds = best.seconds;
     }

@@ -57,13 +57,15 @@ struct Trainer {
     const std::vector<Region>& patches;
     ParameterNetwork& network;
     StageTimer& timer;
+    RunProgress& progress;
     std::vector<float> input, grad;
 
-    // One Adam step on the patches `batch` (indices into `patches`); returns the loss
+    // One Adam step on the patches `batch` (indices into `patches`); `loss` receives
     // L = 0.5 mean(A vs y_B) + 0.5 mean(B vs y_A). The 2n patch images (A's, then B's) go
     // through network and combination a few at a time, their gradients accumulating, so
-    // that every activation stays in cache: the same step as one big batch, faster.
-    double step(const std::vector<int>& batch) {
+    // that every activation stays in cache: the same step as one big batch, faster. Each
+    // pass is a checkpoint; false when the run was cancelled (no step taken).
+    bool step(const std::vector<int>& batch, double& loss) {
         const HalfFrame &a = frame.a, &b = frame.b;
         const int n = int(batch.size()), p = options.patch_size;
         const size_t in_size = size_t(network.padded_inputs()) * p * p;
@@ -72,7 +74,7 @@ struct Trainer {
         input.resize(per_pass * in_size, 0.0f);  // padding channels stay zero
         grad.resize(per_pass * out_size);
         const float scale = float(0.5 / (double(n) * p * p * 3));
-        double loss = 0.0;
+        double sum = 0.0;
         // Image i of the 2n is patch batch[i % n] of half A (i < n) or of half B.
         auto patch = [&](int i) { return patches[size_t(batch[size_t(i % n)])]; };
         for (int first = 0; first < 2 * n; first += per_pass) {
@@ -86,17 +88,18 @@ struct Trainer {
             timer.lap("training: network forward");
             for (int i = 0; i < count; ++i) {
                 const bool is_a = first + i < n;
-                loss +=
-                    combine_train(grad.data() + i * out_size, is_a ? a : b, is_a ? b : a, layout,
-                                  window, patch(first + i), params + i * out_size, scale);
+                sum += combine_train(grad.data() + i * out_size, is_a ? a : b, is_a ? b : a, layout,
+                                     window, patch(first + i), params + i * out_size, scale);
             }
             timer.lap("training: combination");
             network.backward(grad.data(), options.deterministic);
             timer.lap("training: network backward");
+            if (!progress.checkpoint()) return false;
         }
         network.adam_step(frame.learning_rate);
         timer.lap("training: adam");
-        return loss * scale;
+        loss = sum * scale;
+        return true;
     }
 };
 
@@ -152,9 +155,12 @@ void combine_region(float* out, const HalfFrame& half, const ParamLayout& layout
         }
 }
 
-// The network's raw outputs over the whole frame, for A then B (layout.count planes each).
-std::vector<float> infer_parameters(ParameterNetwork& network, const Frame& frame,
-                                    const std::vector<Plane>& planes, StageTimer& timer) {
+// The network's raw outputs over the whole frame, for A then B (layout.count planes each),
+// with a checkpoint after every layer: the network's output buffer, valid until its next
+// forward() (not copied: on 1080p it is hundreds of megabytes). nullptr when cancelled.
+const float* infer_parameters(ParameterNetwork& network, const Frame& frame,
+                              const std::vector<Plane>& planes, StageTimer& timer,
+                              RunProgress& progress) {
     const Region image{0, 0, frame.width, frame.height};
     const size_t pixels = size_t(frame.width) * frame.height;
     const size_t in_size = size_t(network.padded_inputs()) * pixels;
@@ -162,9 +168,30 @@ std::vector<float> infer_parameters(ParameterNetwork& network, const Frame& fram
     gather_network_input(input.data(), frame.a, planes, image);
     gather_network_input(input.data() + in_size, frame.b, planes, image);
     timer.lap("inference: gather");
-    const float* out = network.forward(input.data(), 2, frame.height, frame.width, false);
+    if (!progress.checkpoint()) return nullptr;
+    const float* out = network.forward(input.data(), 2, frame.height, frame.width, false,
+                                       [&] { return progress.checkpoint(); });
     timer.lap("inference: network");
-    return std::vector<float>(out, out + 2 * size_t(network.outputs()) * pixels);
+    return out;
+}
+
+// Pixels per band of the whole-frame combination, each band a checkpoint: small enough that
+// a cancel is noticed promptly on a large frame (benchmarks/cancel_latency.py), large enough
+// that every thread has rows to do.
+constexpr int kBandPixels = 1 << 16;
+
+// g over the whole frame of `half` into `out` (3 planes), band by band of rows (the same
+// values as one call over the frame: every pixel is computed alone). False: cancelled.
+bool combine_frame(float* out, const HalfFrame& half, const ParamLayout& layout, int window,
+                   const float* params, std::vector<float>& scratch, RunProgress& progress) {
+    const int width = half.width(), height = half.height();
+    const int rows = std::max(1, kBandPixels / std::max(1, width));
+    for (int y = 0; y < height; y += rows) {
+        combine_region(out, half, layout, window, {0, y, width, std::min(rows, height - y)}, params,
+                       scratch);
+        if (!progress.checkpoint()) return false;
+    }
+    return true;
 }
 
 bool held_out_possible(const Options& o, int width, int height) {
@@ -175,12 +202,12 @@ bool held_out_possible(const Options& o, int width, int height) {
 
 }  // namespace
 
-int training_ticks(const Options& o, int width, int height) {
+int training_units(const Options& o, int width, int height) {
     const bool held_out = held_out_possible(o, width, height);
-    return (held_out ? 2 : 1) * network_ticks(o, width, height);
+    return (held_out ? 2 : 1) * network_units(o, width, height);
 }
 
-int network_ticks(const Options& o, int width, int height) {
+int network_units(const Options& o, int width, int height) {
     const bool held_out = held_out_possible(o, width, height);
     const int stride = o.held_out ? o.patch_size : o.patch_stride;
     const int patches = int(patch_grid(width, height, o.patch_size, stride).size());
@@ -213,7 +240,7 @@ void start_model(TrainedModel& result, const Frame& frame, const Model& model,
 }
 
 bool train_network(TrainedModel& result, const Frame& frame, const Options& options,
-                   StageTimer& timer, const TickFn& tick) {
+                   StageTimer& timer, RunProgress& progress) {
     const auto start = Clock::now();
     const Model& model = result.model;
     const int width = frame.width, height = frame.height;
@@ -249,29 +276,34 @@ bool train_network(TrainedModel& result, const Frame& frame, const Options& opti
             for (int x = 0; x < width; ++x)
                 scored[size_t(y) * width + x] = folds.fold_of_pixel(x, y) == 1 - k;
     }
-    Trainer trainer{frame, layout, options, model.window, planes, patches, network, timer, {}, {}};
+    Trainer trainer{frame,   layout, options,  model.window, planes, patches,
+                    network, timer,  progress, {},           {}};
     const int count = int(patches.size());
     SplitMix64 rng(seed ^ 0x5EEDC0FFEEull);  // a stream apart from the initialisation
     if (options.warmup_step) {
         std::vector<int> batch(size_t(std::min(options.batch_size, options.warmup_patches)));
         for (int& i : batch) i = int(rng.below(std::uint32_t(count)));
-        result.warmup_loss += trainer.step(batch) / result.networks();
+        double loss = 0.0;
+        if (!trainer.step(batch, loss)) return false;
+        result.warmup_loss += loss / result.networks();
         ++result.adam_steps;
-        if (!tick("warm-up")) return false;
+        if (!progress.unit_done("warm-up")) return false;
     }
 
     // Held out: after every epoch, correct the other fold and keep the best epoch's
     // output (early stopping); without early stopping only the last epoch is scored.
     double best = std::numeric_limits<double>::infinity();
     int since_best = 0, best_epoch = 0;
-    auto evaluate = [&](int epoch) {
-        const std::vector<float> params = infer_parameters(network, frame, planes, timer);
+    const float* params = nullptr;
+    auto evaluate = [&](int epoch) {  // false: cancelled
+        params = infer_parameters(network, frame, planes, timer, progress);
+        if (!params) return false;
         candidate_a.assign(3 * pixels, 0.0f), candidate_b.assign(3 * pixels, 0.0f);
         for (const Region& r : predicted) {
-            combine_region(candidate_a.data(), frame.a, layout, model.window, r, params.data(),
-                           scratch);
+            combine_region(candidate_a.data(), frame.a, layout, model.window, r, params, scratch);
             combine_region(candidate_b.data(), frame.b, layout, model.window, r,
-                           params.data() + size_t(layout.count) * pixels, scratch);
+                           params + size_t(layout.count) * pixels, scratch);
+            if (!progress.checkpoint()) return false;
         }
         timer.lap("held out: combination");
         const double e = estimate_over(candidate_a, candidate_b, frame, scored);
@@ -289,6 +321,7 @@ bool train_network(TrainedModel& result, const Frame& frame, const Options& opti
             ++since_best;
         }
         timer.lap("held out: estimate");
+        return true;
     };
 
     std::vector<int> order(static_cast<size_t>(count));
@@ -301,33 +334,36 @@ bool train_network(TrainedModel& result, const Frame& frame, const Options& opti
         for (int s = 0; s < per_epoch; ++s) {
             const auto first = order.begin() + s * options.batch_size;
             const auto last = order.begin() + std::min(count, (s + 1) * options.batch_size);
-            epoch_loss += trainer.step(std::vector<int>(first, last));
+            double loss = 0.0;
+            if (!trainer.step(std::vector<int>(first, last), loss)) return false;
+            epoch_loss += loss;
             ++result.adam_steps;
-            if (!tick("epoch " + std::to_string(e + 1) + "/" + std::to_string(options.epochs)))
+            if (!progress.unit_done("epoch " + std::to_string(e + 1) + "/" +
+                                    std::to_string(options.epochs)))
                 return false;
         }
         losses.push_back(epoch_loss / per_epoch);
         result.epochs_run = std::max(result.epochs_run, e + 1);
         if (held_out && (options.early_stopping_patience > 0 || e + 1 == options.epochs)) {
-            evaluate(e + 1);
-            if (!tick("held-out estimate")) return false;
+            if (!evaluate(e + 1) || !progress.unit_done("held-out estimate")) return false;
             if (options.early_stopping_patience > 0 &&
                 since_best >= options.early_stopping_patience)
                 break;
         }
     }
-    if (held_out && options.epochs == 0) evaluate(0);
+    if (held_out && options.epochs == 0 && !evaluate(0)) return false;
     result.best_epochs.push_back(held_out ? best_epoch : result.epochs_run);
 
     if (!held_out) {  // the one network corrects the whole frame
-        const std::vector<float> params = infer_parameters(network, frame, planes, timer);
-        if (!tick("inference")) return false;
-        const Region image{0, 0, width, height};
-        combine(result.corrected_a.data(), frame.a, layout, model.window, image, params.data());
-        combine(result.corrected_b.data(), frame.b, layout, model.window, image,
-                params.data() + size_t(layout.count) * pixels);
+        params = infer_parameters(network, frame, planes, timer, progress);
+        if (!params || !progress.unit_done("inference")) return false;
+        if (!combine_frame(result.corrected_a.data(), frame.a, layout, model.window, params,
+                           scratch, progress) ||
+            !combine_frame(result.corrected_b.data(), frame.b, layout, model.window,
+                           params + size_t(layout.count) * pixels, scratch, progress))
+            return false;
         timer.lap("inference: combination");
-        if (!tick("inference")) return false;
+        if (!progress.unit_done("inference")) return false;
     }
     for (size_t i = 0; i < pixels; ++i) result.predicted[i] |= scored[i];
     result.network_losses.push_back(std::move(losses));
@@ -352,10 +388,10 @@ bool train_network(TrainedModel& result, const Frame& frame, const Options& opti
 }
 
 bool train_model(TrainedModel& result, const Frame& frame, const Model& model,
-                 const Options& options, StageTimer& timer, const TickFn& tick) {
+                 const Options& options, StageTimer& timer, RunProgress& progress) {
     start_model(result, frame, model, options);
     while (result.networks_trained < result.networks())
-        if (!train_network(result, frame, options, timer, tick)) return false;
+        if (!train_network(result, frame, options, timer, progress)) return false;
     return true;
 }
 

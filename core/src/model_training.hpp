@@ -3,12 +3,12 @@
 // applying it to the frame: the training loop of METHOD.md, shared by every preset.
 #pragma once
 
-#include <functional>
 #include <string>
 #include <vector>
 
 #include "combination.hpp"
 #include "half_frame.hpp"
+#include "run_progress.hpp"
 #include "sspc/options.hpp"
 #include "stage_timer.hpp"
 
@@ -57,18 +57,15 @@ struct TrainedModel {
     std::vector<unsigned char> predicted;             ///< per pixel: a trained network predicted it
 };
 
-/// One unit of work done (an Adam step, an evaluation, an inference); false cancels.
-using TickFn = std::function<bool(const std::string& stage)>;
-
 /// The network's input planes for a feature set, in METHOD.md's order
 /// concat[y, albedo, visibility, normal, z], then depth.
 std::vector<Plane> network_planes(const Features& features);
 
-/// Units of work train_model() reports through its TickFn for these options.
-int training_ticks(const Options& options, int width, int height);
+/// Units of work (run_progress.hpp) train_model() reports for these options.
+int training_units(const Options& options, int width, int height);
 
-/// Units of work one train_network() call reports (training_ticks() over the networks).
-int network_ticks(const Options& options, int width, int height);
+/// Units of work one train_network() call reports (training_units() over the networks).
+int network_units(const Options& options, int width, int height);
 
 /// The estimated relMSE (error_estimate.hpp) of the corrected halves g_A, g_B (3 planes
 /// each) over the pixels where `mask` (one byte per pixel) is nonzero.
@@ -82,13 +79,13 @@ void start_model(TrainedModel& result, const Frame& frame, const Model& model,
 /// Trains the next untrained network of `result` as `options` say (early stopping when held
 /// out), writes its output into the pixels it predicts (held out: the other fold's; else
 /// every pixel) and updates the estimate, over every pixel predicted so far, and the losses.
-/// Returns false when `tick` cancelled (`result` is then incomplete).
+/// Returns false when the run was cancelled (`result` is then incomplete).
 bool train_network(TrainedModel& result, const Frame& frame, const Options& options,
-                   StageTimer& timer, const TickFn& tick);
+                   StageTimer& timer, RunProgress& progress);
 
 /// start_model() and train_network() for every network: `model` trained on `frame` and
-/// applied to both halves. Returns false when `tick` cancelled.
+/// applied to both halves. Returns false when the run was cancelled.
 bool train_model(TrainedModel& result, const Frame& frame, const Model& model,
-                 const Options& options, StageTimer& timer, const TickFn& tick);
+                 const Options& options, StageTimer& timer, RunProgress& progress);
 
 }  // namespace sspc

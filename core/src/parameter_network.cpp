@@ -362,18 +362,24 @@ void ParameterNetwork::Impl::upload_weights(Plan& plan) {
 }
 
 const float* ParameterNetwork::forward(const float* input, int batch, int height, int width,
-                                       bool for_training) {
+                                       bool for_training,
+                                       const std::function<bool()>& between_layers) {
     Impl& m = *impl_;
     Plan& plan = m.plan_for(batch, height, width, for_training);
     m.upload_weights(plan);
     plan.user_input.set_data_handle(const_cast<float*>(input));
     if (plan.steps[0].src != plan.user_input) m.reorder(plan.user_input, plan.steps[0].src);
+    if (between_layers && !between_layers()) return nullptr;  // the input's reorder and plan
     for (Plan::Step& s : plan.steps) {
         s.fwd.execute(m.stream, {{DNNL_ARG_SRC, s.src},
                                  {DNNL_ARG_WEIGHTS, s.weights},
                                  {DNNL_ARG_BIAS, s.bias},
                                  {DNNL_ARG_DST, s.dst},
                                  {DNNL_ARG_SCRATCHPAD, plan.scratchpad}});
+        if (between_layers) {
+            m.stream.wait();
+            if (!between_layers()) return nullptr;
+        }
     }
     m.reorder(plan.steps.back().dst, plan.user_output);
     m.stream.wait();

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -21,8 +22,12 @@ class ParameterNetwork {
     /// Runs the network on `batch` images of height×width (input: NCHW with padded_inputs()
     /// channels per image, those past inputs() zero)
     /// and returns the raw outputs (NCHW, `outputs` channels), valid until the next call.
-    /// With `for_training`, keeps the activations that backward() needs.
-    const float* forward(const float* input, int batch, int height, int width, bool for_training);
+    /// With `for_training`, keeps the activations that backward() needs. `between_layers`
+    /// (optional) is called before the first layer and after each; when it returns false the
+    /// pass stops there and forward() returns nullptr (a cancelled run: on a 1080p frame the
+    /// whole pass takes seconds).
+    const float* forward(const float* input, int batch, int height, int width, bool for_training,
+                         const std::function<bool()>& between_layers = {});
 
     /// Back-propagates d(loss)/d(outputs) (NCHW, the shape of the last training forward())
     /// and adds the weight gradients to the accumulated ones, so that a batch can be passed

@@ -7,6 +7,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include "interrupt_guard.hpp"
+
 namespace sspc::file_route {
 
 CheckedOutputProxy::CheckedOutputProxy(int descriptor, const std::string& name)
@@ -38,6 +40,13 @@ size_t CheckedOutputProxy::size() const {
 
 size_t CheckedOutputProxy::write_at(const void* buf, size_t size, int64_t offset) {
     if (failed_) return 0;  // a file with a hole in it is no better than a short one
+    // Writing a large frame takes a while; after a signal it would not be kept anyway. (Only
+    // the signal flag: OpenEXR may write from its own threads.)
+    if (interrupt_requested()) {
+        failed_ = true;
+        error("interrupted");
+        return 0;
+    }
     const char* bytes = static_cast<const char*>(buf);
     size_t done = 0;
     while (done < size) {

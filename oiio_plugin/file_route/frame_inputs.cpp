@@ -162,15 +162,21 @@ std::string missing_buffer(const FileRequest& r, const LayerInputs& in) {
 
 bool load_layer_inputs(const FileRequest& r, const std::array<OIIO::ImageSpec, 2>& seed_specs,
                        std::string_view view_layer, const OIIO::ImageSpec& base,
-                       const std::string& base_name, LayerInputs& out, std::string& error) {
+                       const std::string& base_name, LayerInputs& out, std::string& error,
+                       const std::function<bool()>& keep_going) {
     LayerInputs in;
     in.view_layer = std::string(view_layer);
     for (Half h : kBothHalves) {
         oiio::ResolvedPasses passes;
         if (!resolve_seed_passes(r, seed_specs[size_t(h)], h, view_layer, passes, error))
             return false;
-        for (BufferKind k : kAllBufferKinds)
+        for (BufferKind k : kAllBufferKinds) {
+            if (keep_going && !keep_going()) {  // a pass of a large frame takes a while
+                error = "cancelled";
+                return false;
+            }
             if (!load_buffer(r, h, k, passes, base, base_name, in, error)) return false;
+        }
     }
     if (error = missing_buffer(r, in); !error.empty()) return false;
     out = std::move(in);

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -48,9 +49,11 @@ std::string window_mismatch(const OIIO::ImageSpec& spec, std::string_view name,
 /// Loads view layer `view_layer` of both seeds: each buffer the options use from its separate
 /// file when the request names one, else from the seed file (request.seeds, headers
 /// `seed_specs`) by Blender's rules and the pass overrides. Every buffer must match `base`'s
-/// data window. Returns false with `error` naming the file and the pass at fault.
+/// data window. Returns false with `error` naming the file and the pass at fault, or with
+/// "cancelled" when `keep_going` (optional, asked before each buffer) returned false.
 bool load_layer_inputs(const FileRequest& request, const std::array<OIIO::ImageSpec, 2>& seed_specs,
                        std::string_view view_layer, const OIIO::ImageSpec& base,
-                       const std::string& base_name, LayerInputs& out, std::string& error);
+                       const std::string& base_name, LayerInputs& out, std::string& error,
+                       const std::function<bool()>& keep_going = {});
 
 }  // namespace sspc::file_route

@@ -111,8 +111,13 @@ bool read_native_image(const std::string& filename, std::int64_t max_pixels, Nat
 
 bool write_native_image(OIIO::Filesystem::IOProxy& file, const std::string& filename,
                         const std::string& format_name, const NativeImage& image,
-                        std::string& error) {
+                        std::string& error, const std::function<bool()>& keep_going) {
     const OIIO::ImageSpec& spec = image.spec;
+    bool cancelled = keep_going && !keep_going();
+    if (cancelled) {
+        error = "cancelled";
+        return false;
+    }
     std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(format_name);
     if (!out) {
         error = filename + ": no " + format_name + " writer: " + OIIO::geterror();
@@ -143,7 +148,24 @@ bool write_native_image(OIIO::Filesystem::IOProxy& file, const std::string& file
         return false;
     };
     if (!out->open(filename, spec)) return failed("cannot write", out->geterror());
-    if (!out->write_image(OIIO::TypeUnknown, packed.data())) {
+    // OIIO asks between blocks of scanlines, on this thread; true stops the write.
+    struct Asker {
+        const std::function<bool()>& keep_going;
+        bool& cancelled;
+    } asker{keep_going, cancelled};
+    const OIIO::ProgressCallback ask = [](void* data, float) {
+        auto* a = static_cast<Asker*>(data);
+        a->cancelled = a->cancelled || (a->keep_going && !a->keep_going());
+        return a->cancelled;
+    };
+    const bool written = out->write_image(OIIO::TypeUnknown, packed.data(), OIIO::AutoStride,
+                                          OIIO::AutoStride, OIIO::AutoStride, ask, &asker);
+    if (cancelled) {
+        out->close();
+        error = "cancelled";
+        return false;
+    }
+    if (!written) {
         const std::string writer_error = out->geterror();
         out->close();
         return failed("cannot write pixels", writer_error);

@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -50,9 +51,11 @@ bool read_native_image(const std::string& filename, std::int64_t max_pixels, Nat
 /// Writes `image` through `file` (named `filename`; e.g. a CheckedOutputProxy) with the OIIO
 /// writer `format_name` (e.g. "openexr"), whatever the file name's extension. Returns false
 /// with `error` naming the file on failure, including a failed write the writer itself missed
-/// (an error recorded on `file`).
+/// (an error recorded on `file`). `keep_going` (optional) is asked before the write and
+/// between blocks of scanlines; when it returns false the write stops and `error` is
+/// "cancelled" (what was written is incomplete: the caller drops it).
 bool write_native_image(OIIO::Filesystem::IOProxy& file, const std::string& filename,
                         const std::string& format_name, const NativeImage& image,
-                        std::string& error);
+                        std::string& error, const std::function<bool()>& keep_going = {});
 
 }  // namespace sspc::file_route

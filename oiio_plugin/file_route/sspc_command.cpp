@@ -56,6 +56,12 @@ struct Run {
     RunResult result;
 
     bool have_seeds() const { return request.seeds.size() == 2; }
+    // False once the run is to stop: a signal arrived, or RunHooks::progress said stop (asked
+    // with `fraction` of the whole run). Asked between the long steps outside the engine.
+    bool keep_going(float fraction, std::string_view stage) {
+        if (!cancelled && hooks.progress && !hooks.progress(fraction, stage)) cancelled = true;
+        return !cancelled && !interrupt_requested();
+    }
 };
 
 RunResult failed(const std::string& message, int code = kExitError) {
@@ -248,7 +254,7 @@ std::string load_inputs(Run& run) {
     for (size_t i = 0; i < run.layers.size(); ++i) {
         LayerInputs& in = run.inputs[i];
         if (!load_layer_inputs(r, run.seed_specs, run.layers[i], run.base.spec, run.base_name, in,
-                               error))
+                               error, [&] { return run.keep_going(0.0f, "loading"); }))
             return error;
         if (r.replace_combined)
             if (std::string m = check_replace_combined(run.base, run.base_name, run.layers[i],
@@ -383,7 +389,8 @@ std::string write_outputs(Run& run) {
     if (!add_corrected_passes(run.base, run.outcomes, r.replace_combined, error)) return error;
     add_sspc_metadata(run.base.spec, r.options, run.outcomes, r.colorspace, r.replace_combined);
     CheckedOutputProxy output(run.output_file.descriptor(), run.output_file.temporary_path());
-    if (!write_native_image(output, run.output_file.temporary_path(), "openexr", run.base, error))
+    if (!write_native_image(output, run.output_file.temporary_path(), "openexr", run.base, error,
+                            [&] { return run.keep_going(1.0f, "writing"); }))
         return r.output + ": " + error;
     run.result.report = run_report(r.output, run.outcomes);
     if (!r.report.empty()) {

@@ -24,7 +24,7 @@ def test_fractions_increase_from_0_to_1_with_stage_names(frame):
     assert all(a <= b for a, b in zip(fractions, fractions[1:])), fractions
     assert len(set(fractions)) >= 5  # they really move
     stages = [s for _, s in calls]
-    assert stages[0] == "training" and stages[-1] == "done"
+    assert stages[:1] == ["preparing"] and "training" in stages and stages[-1] == "done"
     assert "warm-up" in stages and "epoch 3/3" in stages and "inference" in stages
     assert all(isinstance(s, str) for s in stages)
 
@@ -62,7 +62,7 @@ def test_returning_false_cancels_at_once(frame):
 
     with pytest.raises(sspc.Cancelled, match="cancelled"):
         run(frame, epochs=50, progress=stop)
-    assert calls == ["training"]  # no call after the one that cancelled
+    assert calls == ["preparing"]  # no call after the one that cancelled
 
 
 def test_cancelling_a_long_run_midway_is_prompt():
@@ -143,3 +143,35 @@ def test_ctrl_c_cancels_a_run_without_a_callback():
     finally:
         timer.join()
     assert 0.25 < time.perf_counter() - started < 30
+
+
+def test_correct_files_is_asked_while_loading_and_a_cancel_there_writes_nothing(
+        example_data, tmp_path):
+    stages = []
+
+    def stop_at_once(fraction, stage):
+        stages.append((fraction, stage))
+        return False
+
+    out = tmp_path / "corrected.exr"
+    with pytest.raises(sspc.Cancelled):
+        sspc.correct_files(example_data / "example_A.exr", example_data / "example_B.exr", out,
+                           preset="fast", progress=stop_at_once)
+    assert stages == [(0.0, "loading")]  # asked before the first pass was read
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_correct_files_is_asked_while_writing_and_a_cancel_there_writes_nothing(
+        example_data, tmp_path):
+    stages = []
+
+    def stop_when_writing(fraction, stage):
+        stages.append(stage)
+        return stage != "writing"
+
+    out = tmp_path / "corrected.exr"
+    with pytest.raises(sspc.Cancelled):
+        sspc.correct_files(example_data / "example_A.exr", example_data / "example_B.exr", out,
+                           preset="fast", epochs=1, progress=stop_when_writing)
+    assert stages[-1] == "writing" and stages.count("writing") == 1, stages[-3:]
+    assert list(tmp_path.iterdir()) == []

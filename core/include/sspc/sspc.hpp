@@ -54,9 +54,12 @@ struct Status {
     static Status cancelled() { return {Code::Cancelled, "cancelled"}; }
 };
 
-/// Called between units of work (every Adam step, every inference slab) on the calling thread
-/// with the overall fraction done in [0, 1] and the stage name ("warmup", "epoch 3/20",
-/// "inference"). Return false to cancel: correct() then returns Code::Cancelled promptly.
+/// Called on the calling thread after every unit of work (an Adam step, an evaluation, an
+/// inference) and at checkpoints inside one (a few patch images, a network layer, a band of
+/// rows), with the overall fraction done in [0, 1] (never decreasing; repeated at checkpoints)
+/// and the stage name ("warm-up", "epoch 3/20", "inference"). Return false to cancel:
+/// correct() then returns Code::Cancelled within one checkpoint's work, without calling it
+/// again and without writing `dst`.
 using ProgressFn = std::function<bool(float fraction, std::string_view stage)>;
 
 /// Optional outputs of correct() besides the corrected image.
