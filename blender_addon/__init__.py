@@ -19,24 +19,25 @@ bl_info = {
     "author": "sspc developers",
     "version": (0, 1, 0),
     "blender": (3, 4, 0),
-    "location": "Properties > View Layer > Self-Supervised Post-Correction; Render menu",
+    "location": "Properties > Render > Sampling > Render > Denoise > Self-Supervised "
+                "Post-Correction; Render menu",
     "description": "Removes the denoiser's bias from Cycles renders by self-supervised "
                    "post-correction (Back et al., SIGGRAPH 2022)",
     "category": "Render",
     "support": "COMMUNITY",
 }
 
-from . import (backend, correction_options, denoiser_route, errors, jobs, operators,  # noqa: E402
-               output_paths, properties, result_image, run_summary, runner, scene_settings,
-               seed_render, ui)
+from . import (backend, compositor, correction_options, denoiser_route, errors,  # noqa: E402
+               jobs, operators, output_paths, properties, result_image, run_summary, runner,
+               scene_settings, seed_render, ui)
 
 if "_loaded" in globals():  # script reload: pick up edited submodules
     import importlib
 
     # Each after the modules it imports from.
-    for _m in (errors, backend, scene_settings, denoiser_route, output_paths, seed_render,
-               correction_options, result_image, run_summary, jobs, runner, properties, ui,
-               operators):
+    for _m in (errors, backend, scene_settings, compositor, denoiser_route, output_paths,
+               seed_render, result_image, properties, correction_options, run_summary, jobs,
+               runner, ui, operators):
         importlib.reload(_m)
 _loaded = True
 

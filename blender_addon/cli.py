@@ -9,10 +9,10 @@ and writes one multilayer EXR per frame to the scene's output path (or --output)
 like Blender's own output; frames whose output exists are skipped unless --overwrite, so a
 killed job resumes where it stopped. The second corrects two existing seed files.
 
-Options left out keep the scene's add-on settings (Properties > View Layer >
-Self-Supervised Post-Correction, saved in the .blend). Uses the enabled add-on when there is
-one, else imports this folder as a package. Exit status: 0 done, 1 error, 2 usage error,
-130 cancelled (Ctrl-C).
+Options left out keep the scene's add-on settings (Properties > Render > Sampling > Render
+> Denoise > Self-Supervised Post-Correction, saved in the .blend). Uses the enabled add-on
+when there is one, else imports this folder as a package. Exit status: 0 done, 1 error,
+2 usage error, 130 cancelled (Ctrl-C).
 """
 
 import argparse

@@ -8,14 +8,8 @@ asks on every redraw, so the lookups here read the scene and change nothing.
 
 import bpy
 
+from . import compositor
 from .errors import SSPCError
-
-
-def compositor_tree(scene):
-    """The scene's compositing node tree, or None when the compositor is not in use."""
-    if bpy.app.version >= (5, 0, 0):  # 5.0 replaced scene.node_tree with a node group
-        return getattr(scene, "compositing_node_group", None)
-    return scene.node_tree if scene.use_nodes else None
 
 
 _denoisers = None
@@ -51,22 +45,17 @@ _PASSTHROUGH = {"NodeReroute", "CompositorNodeRLayers"}
 
 
 def compositor_filter(scene):
-    """Names of the compositor nodes that change what reaches the Composite output.
+    """Names of the compositor nodes that change what reaches the final output, in the
+    compositing the user made (the add-on's Send to Composite wiring looked through).
 
     Empty when the compositor is off, has no linked Composite node, or only passes the
     render through (reroutes, muted nodes, and Denoise nodes when the build has no
     OpenImageDenoise: they copy their input).
     """
-    if not scene.render.use_compositing:
-        return []
-    tree = compositor_tree(scene)
-    if tree is None:
+    use_compositing, tree, source = compositor.user_compositing_view(scene)
+    if not use_compositing or source is None:
         return []
     oidn = "OPENIMAGEDENOISE" in cycles_denoisers()
-    outputs = [n for n in tree.nodes
-               if n.bl_idname == "CompositorNodeComposite" and not n.mute
-               and n.inputs and n.inputs[0].is_linked]
-    active = [n for n in outputs if getattr(n, "is_active_output", False)]
     effective, seen = [], set()
 
     def visit(node):
@@ -82,9 +71,7 @@ def compositor_filter(scene):
                 if not getattr(link, "is_muted", False) and link.is_valid:
                     visit(link.from_node)
 
-    for out in (active or outputs)[:1]:
-        for link in out.inputs[0].links:
-            visit(link.from_node)
+    visit(source.node)
     return effective
 
 
@@ -115,6 +102,7 @@ def choose_route(scene, view_layer):
                 "this build has no Cycles denoiser" if not available
                 else "denoiser %s unavailable" % cycles.denoiser)
         return Route("COMPOSITOR", text, disable_cycles_denoising=wants)
+    use_compositing, tree, _ = compositor.user_compositing_view(scene)
     if wants:
         why = ("this Blender build has no Cycles denoiser (no OpenImageDenoise, no OptiX)"
                if not available else "the denoiser %s is not available" % cycles.denoiser)
@@ -125,6 +113,6 @@ def choose_route(scene, view_layer):
         "Render > Sampling > Denoise with a build that has OpenImageDenoise, or put a "
         "filter (a Denoise node needs OpenImageDenoise too; e.g. Bilateral Blur) between "
         "Render Layers and Composite with Use Nodes and Post Processing > Compositing on."
-        % (why, "compositing is off" if not scene.render.use_compositing
-           else "no compositor nodes" if compositor_tree(scene) is None
+        % (why, "compositing is off" if not use_compositing
+           else "no compositor nodes" if tree is None
            else "Composite only receives the render"))

@@ -133,12 +133,15 @@ class _SSPCOperator:
         self._end(context)
 
 
-class SSPC_OT_render_frame(_SSPCOperator, bpy.types.Operator):
-    """Render the current frame twice (two seeds, half the samples each), post-correct the
-    denoised result and write a multilayer EXR with an SSPC pass"""
+# Tooltips are bl_description, one line each: Blender would show a docstring's line breaks
+# and indentation as they are.
 
+class SSPC_OT_render_frame(_SSPCOperator, bpy.types.Operator):
     bl_idname = "sspc.render_frame"
     bl_label = "Render Post-Corrected Frame"
+    bl_description = ("Render the current frame twice (two seeds, half the samples each), "
+                      "correct the denoised result and write a multilayer EXR with an SSPC "
+                      "pass")
 
     def make_run(self, context):
         scene = context.scene
@@ -147,11 +150,10 @@ class SSPC_OT_render_frame(_SSPCOperator, bpy.types.Operator):
 
 
 class SSPC_OT_render_animation(_SSPCOperator, bpy.types.Operator):
-    """Render and post-correct every frame of the range, one multilayer EXR per frame;
-    frames whose output exists are skipped unless Overwrite is on"""
-
     bl_idname = "sspc.render_animation"
     bl_label = "Render Post-Corrected Animation"
+    bl_description = ("Render and correct every frame of the range, one multilayer EXR per "
+                      "frame; frames whose output exists are skipped unless Overwrite is on")
 
     frame_start: IntProperty(name="Start", default=-1, min=-1,
                              description="First frame (-1: the scene's)")
@@ -169,11 +171,10 @@ class SSPC_OT_render_animation(_SSPCOperator, bpy.types.Operator):
 
 
 class SSPC_OT_correct_files(_SSPCOperator, bpy.types.Operator):
-    """Post-correct two existing seed renders (Blender multilayer EXRs of the same frame with
-    different seeds) into a new EXR, with the panel's options"""
-
     bl_idname = "sspc.correct_files"
     bl_label = "Post-Correct EXR Files"
+    bl_description = ("Correct two existing seed renders (multilayer EXRs of the same frame "
+                      "with different seeds) into a new EXR, with the panel's options")
 
     seed_a: StringProperty(name="Seed A", subtype="FILE_PATH",
                            description="Multilayer EXR of the first half (seed A); the "
@@ -207,10 +208,10 @@ class SSPC_OT_correct_files(_SSPCOperator, bpy.types.Operator):
 
 
 class SSPC_OT_cancel(bpy.types.Operator):
-    """Cancel the running post-correction (nothing is written for the current frame)"""
-
     bl_idname = "sspc.cancel"
     bl_label = "Cancel Post-Correction"
+    bl_description = ("Cancel the running post-correction (nothing is written for the "
+                      "current frame)")
     bl_options = {"INTERNAL"}
 
     @classmethod

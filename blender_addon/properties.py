@@ -5,19 +5,42 @@ import bpy
 from bpy.props import (BoolProperty, EnumProperty, FloatProperty, IntProperty,
                        PointerProperty, StringProperty)
 
-from . import backend, option_table
+from . import backend, compositor, option_table, result_image
 
-PRESET_ITEMS = tuple((name.upper(), name.title(), preset["description"])
+# The presets in an artist's words (the option table's descriptions list engine options, and
+# those apply only with Override Preset); a preset the add-on does not know yet keeps the
+# table's description.
+PRESET_DESCRIPTIONS = {
+    "fast": "A quick correction for previews and look development: short training, a small "
+            "filter",
+    "balanced": "Close to the paper's quality in about a quarter of its time: the everyday "
+                "choice",
+    "paper": "As in the original paper: the most thorough of the fixed presets, the slowest",
+    "auto": "Tries several setups on every frame, keeps the one it estimates best and keeps "
+            "the denoised image where correcting would make it worse: the safest, slower "
+            "(Time Budget limits it)",
+}
+PRESET_ITEMS = tuple((name.upper(), name.title(),
+                      PRESET_DESCRIPTIONS.get(name, preset["description"]))
                      for name, preset in option_table.PRESETS.items())
 
+# Engine option `setting`, the combination function of docs/METHOD.md: A/B = Eq. 1 (the
+# denoised image plus the neighbours' noisy-minus-denoised differences), C/D = Eq. 2 (each
+# neighbour corrected by learned slopes over the denoised image, albedo and normal); B and D
+# weight the neighbours by learned feature similarity (cross-bilateral), A and C do not.
 SETTING_ITEMS = (
-    ("A", "A", "Eq. 1 (denoised-difference form) without cross-bilateral weights: only the "
-               "centre weight is learned; the cheapest, the weakest"),
-    ("B", "B", "Eq. 1 with cross-bilateral weights (albedo, normal, visibility, colour "
-               "bandwidths learned)"),
-    ("C", "C", "Eq. 2 (per-feature slopes) without weights"),
-    ("D", "D", "Eq. 2 with cross-bilateral weights: the paper's combination, the best; the "
-               "combination's cost is about that of B"),
+    ("A", "Simple",
+     "Adds back what the denoiser removed, averaged over the filter area: the fastest, the "
+     "weakest (engine setting A)"),
+    ("B", "Edge-Aware",
+     "Simple, with neighbours weighted by how alike their colour, albedo, normal and "
+     "shadowing are, so that edges stay sharp (engine setting B)"),
+    ("C", "Detail-Fitting",
+     "Fits how each neighbour's colour follows the denoised image, albedo and normals, "
+     "without edge weights (engine setting C)"),
+    ("D", "Edge-Aware Detail-Fitting",
+     "Detail-Fitting with Edge-Aware weights: the paper's method and the best, about as "
+     "fast as Edge-Aware (engine setting D)"),
 )
 
 
@@ -33,17 +56,44 @@ def _start_from_preset(self, context):
             setattr(self, name, value)
 
 
-# The module's options the panel sets, with the panel's label and extras; type, range, default
-# (the paper's) and tooltip come from the module's option table (option_table.py), and each
-# property has the option's name. TUNING_OPTIONS go to the module only with Override Preset.
+def _send_to_composite_changed(self, context):
+    """Ticking it wires an existing result right away; unticking undoes the wiring."""
+    scene = self.id_data
+    if not self.add_compositor_node:
+        compositor.unwire_result(scene)
+        return
+    image = bpy.data.images.get(result_image.RESULT_IMAGE)
+    if image is not None:
+        view_layer = (context.view_layer if context.scene == scene and context.view_layer
+                      else scene.view_layers[0])
+        compositor.wire_result(scene, image, view_layer.name)
+
+
+# The module's options the panel sets, with the panel's label and tooltip (artist's words;
+# the engine option is named at the end) and extras; type, range and default (the paper's)
+# come from the module's option table (option_table.py), and each property has the option's
+# name, so the round trip to the module is one name per option. TUNING_OPTIONS go to the
+# module only with Override Preset.
 ENGINE_OPTIONS = {
-    "epochs": dict(name="Epochs", soft_max=50),
-    "window": dict(name="Window", update=_odd_window),
-    "setting": dict(name="Combination"),
-    "time_budget": dict(name="Time Budget", soft_max=600.0, unit="TIME_ABSOLUTE"),
-    "use_depth": dict(name="Use Depth"),
-    "seed": dict(name="Training Seed"),
-    "threads": dict(name="Threads", soft_max=64),
+    "epochs": dict(name="Training Passes", soft_max=50,
+                   description="How often the correction trains on the whole frame: more "
+                               "passes fit closer and take longer"),
+    "window": dict(name="Filter Size", update=_odd_window, subtype="PIXEL",
+                   description="Width in pixels of the area each pixel is corrected from "
+                               "(odd): larger draws on more neighbours and takes longer"),
+    "setting": dict(name="Method",
+                    description="How each pixel is corrected from its neighbourhood"),
+    "time_budget": dict(name="Time Budget", soft_max=600.0, unit="TIME_ABSOLUTE",
+                        description="Seconds Auto may spend per frame trying setups (0: no "
+                                    "limit)"),
+    "use_depth": dict(name="Use Depth",
+                      description="Also use the scene's depth (Denoising Depth pass) to "
+                                  "guide the correction"),
+    "seed": dict(name="Training Seed",
+                 description="Random seed of the training: another value gives a slightly "
+                             "different result"),
+    "threads": dict(name="Threads", soft_max=64,
+                    description="CPU threads of the correction (0: all cores)"),
 }
 TUNING_OPTIONS = ("epochs", "window", "setting")
 
@@ -59,7 +109,9 @@ def option_property(option_name, **extra):
     (`extra`: the panel's label and the like)."""
     option = option_table.OPTIONS[option_name]
     default = option_table.PRESETS["paper"]["values"][option_name]
-    doc = option["doc"][0].upper() + option["doc"][1:]
+    extra = dict(extra)
+    doc = extra.pop("description", option["doc"][0].upper() + option["doc"][1:])
+    doc += " (engine option %s)" % option_name
     if option["type"] == "bool":
         return BoolProperty(default=default, description=doc, **extra)
     if option["type"] == "setting":
@@ -82,25 +134,26 @@ class SSPC_PG_settings(bpy.types.PropertyGroup):
         name="Self-Supervised Post-Correction",
         description="Show the post-correction options and put the post-corrected render "
                     "commands into the Render menu. Post-correcting renders every frame "
-                    "twice at half the samples and then trains a small network on it",
+                    "twice at half the samples and learns from the two renders how to take "
+                    "the denoiser's bias out",
         default=False)
 
     preset: EnumProperty(
         name="Preset", items=PRESET_ITEMS, default="BALANCED",
-        description="Starting options of the correction; the options below override it")
+        description="How thorough, and so how long, the correction is")
     use_custom: BoolProperty(
         name="Override Preset", update=_start_from_preset,
-        description="Set the epochs, window and combination below instead of the preset's "
-                    "(they start from the preset's)",
+        description="Set the training passes, filter size and method yourself instead of "
+                    "the preset's; they start from the chosen preset's values",
         default=False)
     visibility_pass: EnumProperty(
         name="Visibility",
-        items=(("NONE", "None", "No visibility feature (fastest)"),
+        items=(("NONE", "None", "No extra pass (fastest)"),
                ("AO", "Ambient Occlusion",
-                "Render the AO pass and use it as a feature: a little more render and "
-                "correction time, often better shadows")),
+                "Also render the Ambient Occlusion pass and let it guide the correction: a "
+                "little more render and correction time, often better shadows")),
         default="NONE",
-        description="A visibility pass used as an extra feature")
+        description="An extra pass that tells the correction where shadows are")
     output_mode: EnumProperty(
         name="Output",
         items=(("ADD_PASS", "Add SSPC Pass",
@@ -109,7 +162,8 @@ class SSPC_PG_settings(bpy.types.PropertyGroup):
                ("REPLACE_COMBINED", "Replace Combined",
                 "Also write it into <ViewLayer>.Combined, keeping the original as "
                 "Denoised (or Noisy Image)")),
-        default="ADD_PASS")
+        default="ADD_PASS",
+        description="Where in the corrected EXR the corrected image goes")
     output_path: StringProperty(
         name="Output Path", subtype="FILE_PATH", default="",
         description="Where corrected EXRs go, numbered like Blender's output ('#' for the "
@@ -126,10 +180,15 @@ class SSPC_PG_settings(bpy.types.PropertyGroup):
     load_image: BoolProperty(
         name="Load Result", default=True,
         description="Load the corrected EXR as the Image datablock 'SSPC Result'")
+    # The identifier predates what it does now; kept so that saved scenes keep the choice.
     add_compositor_node: BoolProperty(
-        name="Add Compositor Node", default=False,
-        description="Add an Image node 'SSPC Result' with the corrected EXR to the "
-                    "compositor (with a Viewer on its SSPC output) to composite it")
+        name="Send to Composite", default=False, update=_send_to_composite_changed,
+        description="After a run, feed the corrected frame (Image node 'SSPC Result') into "
+                    "the compositor's Composite output in place of what fed it, so that the "
+                    "render shown and saved is the corrected one; later renders show this "
+                    "last corrected frame until this is turned off. Turning it off puts the "
+                    "previous input back and removes the node. The two seed renders always "
+                    "use your own compositing")
 
     def effective(self):
         """The TUNING_OPTIONS the correction will use."""

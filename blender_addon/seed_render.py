@@ -1,14 +1,17 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Rendering a frame's two seed halves: the same frame twice with seeds s and s+1 and half
 the samples each, as 32-bit multilayer EXRs with Denoising Data passes, into the files of a
-FramePlan. Every scene setting changed for it is restored before render_seeds() returns or
-raises. Main thread only; tests replace render_still() on this module to simulate failures.
+FramePlan, through the compositing the user made (not the corrected image that Send to
+Composite feeds into the output). Every scene setting changed for it is restored before
+render_seeds() returns or raises. Main thread only; tests replace render_still() on this
+module to simulate failures.
 """
 
 import os
 
 import bpy
 
+from . import compositor
 from .errors import SSPCError
 from .scene_settings import SceneSettings
 
@@ -27,7 +30,7 @@ def render_seeds(scene, view_layer, settings, plan, log=None):
     files. Every changed setting is restored before this returns or raises."""
     render, cycles = scene.render, scene.cycles
     base_seed = cycles.seed
-    with SceneSettings(scene) as s:
+    with SceneSettings(scene) as s, compositor.user_compositing(scene):
         s.set_frame(plan.frame)
         s.set(cycles, "samples", half_samples(scene))
         s.set(render, "use_file_extension", True)

@@ -1,9 +1,10 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The panel (Properties > View Layer), the Render menu entries and the status bar progress."""
+"""The panel (Properties > Render > Sampling > Render > Denoise, beside the denoiser it
+corrects), the Render menu entries and the status bar progress."""
 
 import bpy
 
-from . import backend, denoiser_route, output_paths, seed_render
+from . import backend, denoiser_route, output_paths, properties, seed_render
 from .errors import SSPCError
 
 active_runs = []  # runs driven by a modal operator (the status bar shows them)
@@ -72,14 +73,34 @@ def _wrapped(layout, text, icon="NONE", width=60):
         col.label(text=line, icon=icon if i == 0 else "BLANK1")
 
 
-class SSPC_PT_post_correction(bpy.types.Panel):
-    """Self-supervised post-correction of the denoised render"""
+def preset_summary(settings):
+    """The panel's line for what the chosen preset does, in the panel's words."""
+    values = properties.preset_values(settings.preset)
+    method = next(item[1] for item in properties.SETTING_ITEMS if item[0] == values["setting"])
+    if properties.option_table.PRESETS[settings.preset.lower()]["values"]["auto_select"]:
+        return "up to %d training passes, filter size chosen per frame, %s" % (
+            values["epochs"], method)
+    return "%d training passes, %d px filter, %s" % (values["epochs"], values["window"], method)
 
+
+# Where the panel goes: under Cycles' Sampling > Render > Denoise (the same id from Blender
+# 3.0 to 5.x), where the denoiser is set. Without that panel (Cycles disabled) or with another
+# render engine it would vanish, so a top-level panel in Render properties stands in.
+CYCLES_DENOISE_PANEL = "CYCLES_RENDER_PT_sampling_render_denoise"
+
+
+def _under_cycles_denoise(context):
+    """True when the panel shows under Cycles' Denoise panel (so the stand-in must not)."""
+    return (SSPC_PT_post_correction.bl_parent_id == CYCLES_DENOISE_PANEL
+            and hasattr(bpy.types, CYCLES_DENOISE_PANEL) and context.engine == "CYCLES")
+
+
+class _PostCorrectionPanel:
     bl_label = "Self-Supervised Post-Correction"
-    bl_idname = "SSPC_PT_post_correction"
+    bl_description = "Self-supervised post-correction of the denoised render"
     bl_space_type = "PROPERTIES"
     bl_region_type = "WINDOW"
-    bl_context = "view_layer"
+    bl_context = "render"
 
     @classmethod
     def poll(cls, context):
@@ -99,7 +120,6 @@ class SSPC_PT_post_correction(bpy.types.Panel):
         col = layout.column()
         col.prop(s, "preset")
         col.prop(s, "use_custom")
-        eff = s.effective()
         sub = col.column(align=True)
         if s.use_custom:
             sub.prop(s, "epochs")
@@ -110,8 +130,7 @@ class SSPC_PT_post_correction(bpy.types.Panel):
             row = split.row()
             row.alignment = "RIGHT"
             row.label(text="Preset Values")
-            split.label(text="%d epochs, %dx%d window, combination %s"
-                        % (eff["epochs"], eff["window"], eff["window"], eff["setting"]))
+            _wrapped(split, preset_summary(s), width=36)
         if s.preset == "AUTO":
             col.prop(s, "time_budget")
         col.prop(s, "visibility_pass")
@@ -164,11 +183,37 @@ class SSPC_PT_post_correction(bpy.types.Panel):
             row.operator("sspc.cancel", text="", icon="CANCEL")
 
 
-classes = (SSPC_PT_post_correction,)
+class SSPC_PT_post_correction(_PostCorrectionPanel, bpy.types.Panel):
+    bl_idname = "SSPC_PT_post_correction"
+    bl_parent_id = CYCLES_DENOISE_PANEL  # cleared by register() when Cycles has no such panel
+
+    @classmethod
+    def poll(cls, context):
+        return super().poll(context) and (not cls.bl_parent_id or context.engine == "CYCLES")
+
+
+class SSPC_PT_post_correction_render(_PostCorrectionPanel, bpy.types.Panel):
+    """Stands in at the top level of Render properties where the panel under Cycles' Denoise
+    does not show (another render engine; the post-correction then says it needs Cycles)."""
+
+    bl_idname = "SSPC_PT_post_correction_render"
+
+    @classmethod
+    def poll(cls, context):
+        return super().poll(context) and not _under_cycles_denoise(context)
+
+
+classes = (SSPC_PT_post_correction, SSPC_PT_post_correction_render)
 
 
 def register():
+    # Registering a panel whose parent does not exist fails: without Cycles' Denoise panel
+    # the panel goes to the top level of Render properties.
+    parent = CYCLES_DENOISE_PANEL if hasattr(bpy.types, CYCLES_DENOISE_PANEL) else ""
+    SSPC_PT_post_correction.bl_parent_id = parent
     for c in classes:
+        if c is SSPC_PT_post_correction_render and not parent:
+            continue  # the panel itself is at the top level
         bpy.utils.register_class(c)
     bpy.types.STATUSBAR_HT_header.append(draw_status)
     bpy.types.TOPBAR_MT_render.append(draw_render_menu)
@@ -178,5 +223,6 @@ def unregister():
     bpy.types.TOPBAR_MT_render.remove(draw_render_menu)
     bpy.types.STATUSBAR_HT_header.remove(draw_status)
     for c in reversed(classes):
-        bpy.utils.unregister_class(c)
+        if c.is_registered:
+            bpy.utils.unregister_class(c)
     active_runs.clear()

@@ -12,7 +12,7 @@ if(NOT sspc_python_dir)
     set(sspc_python_dir ${CMAKE_BINARY_DIR}/python)
 endif()
 
-set(blender_tests install render_frame cancel render_animation cli)
+set(blender_tests install panel render_frame compositor cancel render_animation cli)
 if(TARGET sspc_cli)
     list(APPEND blender_tests correct_files)  # compares with the sspc command
 endif()

@@ -7,10 +7,10 @@ run by ctest; look at the PNGs, commit none). Needs a display, e.g. Debian's xvf
         blender --factory-startup --enable-event-simulate \
         --python tests/blender/screenshot_panel.py -- /tmp/sspc_shot
 
-Writes panel.png (Properties > View Layer), statusbar.png (a fake running correction at
-40 %, so the progress in the status bar shows) and running.png (a real sspc.render_frame run
-through the modal operator); a second run is cancelled with a simulated Esc and must leave
-no file. Prints "UI run ..." lines; a failed check shows as a Python error.
+Writes panel.png (Properties > Render > Sampling > Render > Denoise), statusbar.png (a fake
+running correction at 40 %, so the progress in the status bar shows) and running.png (a real
+sspc.render_frame run through the modal operator); a second run is cancelled with a simulated
+Esc and must leave no file. Prints "UI run ..." lines; a failed check shows as a Python error.
 """
 
 import os
@@ -27,6 +27,21 @@ addon = common.install_addon(OUT)
 scene = common.make_scene()
 scene.sspc.enabled = True
 scene.render.filepath = "/tmp/renders/shot_"
+
+
+def open_cycles_denoise_panel():
+    """The panel is a child of Cycles' Denoise panel, which starts closed, and no Python API
+    opens a panel: register Denoise again without DEFAULT_CLOSED, then the add-on's panels
+    (unregistering a parent unlinks its children)."""
+    denoise = bpy.types.CYCLES_RENDER_PT_sampling_render_denoise
+    addon.ui.unregister()
+    bpy.utils.unregister_class(denoise)
+    denoise.bl_options = set()
+    bpy.utils.register_class(denoise)
+    addon.ui.register()
+
+
+open_cycles_denoise_panel()
 
 
 class FakeRun:
@@ -56,13 +71,13 @@ def tick():
         area.type = "PROPERTIES"
         return 1.0
     if n == 2:  # the tabs exist once the new editor has been drawn
-        big_area(window).spaces.active.context = "VIEW_LAYER"
+        big_area(window).spaces.active.context = "RENDER"
         return 1.0
-    if n == 3:  # scroll to the end of the tab, where the add-on's panel is
+    if n == 3:  # scroll past Sampling's first rows to the add-on's panel under Denoise
         area = big_area(window)
         x, y = area.x + area.width // 2, area.y + area.height // 2
         window.event_simulate(type="MOUSEMOVE", value="NOTHING", x=x, y=y)
-        for _ in range(60):
+        for _ in range(8):
             window.event_simulate(type="WHEELDOWNMOUSE", value="PRESS", x=x, y=y)
         return 1.0
     if n == 4:

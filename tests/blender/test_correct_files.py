@@ -89,8 +89,8 @@ def test_panel_options_are_the_modules():
         assert preset["values"] == values, name
     for name in addon.properties.ENGINE_OPTIONS:
         prop = scene.sspc.bl_rna.properties[name]
-        option = next(o for o in sspc.option_table() if o["name"] == name)
-        assert prop.description.lower().startswith(option["doc"].lower()[:20]), name
+        assert any(o["name"] == name for o in sspc.option_table()), name
+        assert prop.description.endswith("(engine option %s)" % name), name
         assert getattr(prop, "default", None) == getattr(sspc.preset("paper"), name), name
 
 

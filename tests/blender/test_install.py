@@ -14,8 +14,8 @@ import common  # noqa: E402
 WORK = common.test_dir("install")
 
 OPERATORS = ("render_frame", "render_animation", "correct_files", "cancel")
-CLASSES = ("SSPC_PT_post_correction", "SSPC_OT_render_frame", "SSPC_OT_render_animation",
-           "SSPC_OT_correct_files", "SSPC_OT_cancel")
+CLASSES = ("SSPC_PT_post_correction", "SSPC_PT_post_correction_render", "SSPC_OT_render_frame",
+           "SSPC_OT_render_animation", "SSPC_OT_correct_files", "SSPC_OT_cancel")
 
 
 def registered():

@@ -54,21 +54,21 @@ def test_writes_seed_passes_plus_sspc():
     assert summary.written == [(1, output)] and not summary.cancelled
     assert "compositor" in summary.route and "Bilateral" in summary.route, summary.route
 
-    # Loaded as an image datablock and wired into the compositor.
+    # Loaded as an image datablock and fed into the Composite output (test_compositor.py
+    # checks that in detail).
     image = bpy.data.images.get("SSPC Result")
     assert image is not None and os.path.samefile(bpy.path.abspath(image.filepath), output)
     node = scene.node_tree.nodes.get("SSPC Result")
     assert node is not None and node.image == image
-    viewer = scene.node_tree.nodes.get("SSPC Viewer")
-    assert node.outputs.get("SSPC") is not None, [o.name for o in node.outputs]
-    assert viewer is not None and viewer.inputs[0].links[0].from_socket.name == "SSPC"
+    comp = next(n for n in scene.node_tree.nodes if n.bl_idname == "CompositorNodeComposite")
+    link = comp.inputs["Image"].links[0]
+    assert (link.from_node, link.from_socket.name) == (node, "SSPC")
     assert common.leftovers(out_dir) == []
-    # Leave the compositor as the other tests expect it.
-    scene.node_tree.nodes.remove(node)
-    if viewer is not None:
-        scene.node_tree.nodes.remove(viewer)
+    # Unticking leaves the compositor as the other tests expect it.
     common.configure(scene, keep_seeds=False, visibility_pass="NONE",
                      add_compositor_node=False)
+    assert "SSPC Result" not in scene.node_tree.nodes
+    assert comp.inputs["Image"].links[0].from_node.name == "Bilateral Blur"
 
 
 def test_a_killed_runs_seed_folder_is_removed_by_the_next_run():
