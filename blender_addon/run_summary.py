@@ -41,7 +41,8 @@ class Summary:
         if not layers or not layers[0].get("estimates", {}).get("valid"):
             return ""
         e = layers[0]["estimates"]
-        return ("estimated relMSE per half, no reference: denoised %.4g, output %.4g%s"
+        return ("estimated relMSE of each half alone, no reference: denoised %.4g, "
+                "output %.4g%s"
                 % (e["denoised"], e["output"], "" if e["held_out"] else " (in-sample)"))
 
 

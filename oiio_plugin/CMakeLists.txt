@@ -84,3 +84,5 @@ target_compile_options(sspc_cli PRIVATE -Wall -Wextra)
 set_target_properties(sspc_cli PROPERTIES
     OUTPUT_NAME sspc
     RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+include(GNUInstallDirs)
+install(TARGETS sspc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT command)

@@ -35,9 +35,9 @@ std::string reference_pass(const OIIO::ImageSpec& spec, std::string_view filenam
 }
 
 std::string metrics_table(const LayerMetrics& m) {
-    std::string out = (m.view_layer.empty() ? std::string() : m.view_layer + " ") + "vs " +
-                      m.reference_file + " (" +
-                      (m.reference_pass.empty() ? "R, G, B" : m.reference_pass) + "):\n";
+    std::string out = (m.view_layer.empty() ? std::string() : m.view_layer + ": ") +
+                      "the final images (both halves, all the samples) vs " + m.reference_file +
+                      " (" + (m.reference_pass.empty() ? "R, G, B" : m.reference_pass) + "):\n";
     char line[160];
     std::snprintf(line, sizeof line, "  %-22s %12s %10s %9s\n", "", "relMSE", "PSNR", "SMAPE");
     out += line;
@@ -50,7 +50,10 @@ std::string metrics_table(const LayerMetrics& m) {
                       v->psnr, v->smape);
         out += line;
     }
-    return out;
+    // Why the columns can disagree (README, "PSNR and relMSE").
+    return out +
+           "  (relMSE counts a dark pixel as much as a bright one; PSNR follows the "
+           "brightest pixels)\n";
 }
 
 sspc::Record metrics_record(const LayerMetrics& m) {

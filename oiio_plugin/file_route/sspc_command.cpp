@@ -90,8 +90,8 @@ std::string estimate_text(const sspc::Report& r) {
     const sspc::ErrorEstimates& e = r.estimates;
     char text[256];
     std::snprintf(text, sizeof text,
-                  "estimated relMSE per half, no reference (%s): noisy %.4g, denoised %.4g, "
-                  "corrected %.4g, output %.4g",
+                  "estimated relMSE of each half alone (half the samples, no reference; %s): "
+                  "noisy %.4g, denoised %.4g, corrected %.4g, output %.4g",
                   e.held_out ? "held out" : "in-sample, optimistic for the correction", e.noisy,
                   e.denoised, e.corrected, e.output);
     std::string s = text;

@@ -27,7 +27,7 @@ def test_same_pixels_as_the_command():
     assert addon.run_summary.last_summary.written == [(None, ours)]
     # The operator's summary carries the reference-free estimates, labelled as such.
     summary = addon.run_summary.last_summary.text()
-    assert "estimated relMSE per half, no reference: denoised" in summary, summary
+    assert "estimated relMSE of each half alone, no reference: denoised" in summary, summary
 
     options = addon.correction_options.correction_options(scene.sspc)
     assert options == {"preset": "fast", "threads": common.CHEAP["threads"], "epochs": 1,

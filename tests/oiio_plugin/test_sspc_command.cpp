@@ -544,8 +544,8 @@ TEST(SspcCommand, AutoPresetSaysWhatItChoseAndUsesTheSafetyNet) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.err.find("auto chose window 13, 8x8 network"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("then refitted on every tile"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("estimated relMSE per half, no reference (in-sample, optimistic for "
-                         "the correction): noisy "),
+    EXPECT_NE(r.err.find("estimated relMSE of each half alone (half the samples, no reference; "
+                         "in-sample, optimistic for the correction): noisy "),
               std::string::npos)
         << r.err;
     EXPECT_NE(r.err.find("tiles back to the denoised image"), std::string::npos) << r.err;
@@ -558,7 +558,8 @@ TEST(SspcCommand, AutoWithoutRefitKeepsTheHeldOutCorrection) {
         "--hidden-width", "8", "--time-budget", "0.001", "--no-refit"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(r.err.find("refitted"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("estimated relMSE per half, no reference (held out): noisy "),
+    EXPECT_NE(r.err.find("estimated relMSE of each half alone (half the samples, no reference; "
+                         "held out): noisy "),
               std::string::npos)
         << r.err;
 }

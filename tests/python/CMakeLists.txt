@@ -14,7 +14,8 @@ endif()
 set(environment
     PYTHONPATH=${python_dir}
     PYTHONDONTWRITEBYTECODE=1  # no __pycache__ in the source tree
-    SSPC_EXAMPLE_DATA=${CMAKE_CURRENT_SOURCE_DIR}/../../examples/data)
+    SSPC_EXAMPLE_DATA=${CMAKE_CURRENT_SOURCE_DIR}/../../examples/data
+    SSPC_BUILD_DIR=${CMAKE_BINARY_DIR})  # test_cmake_install.py installs from it
 if(TARGET sspc_cli)
     list(APPEND environment SSPC_CLI=$<TARGET_FILE:sspc_cli>)
 endif()
@@ -28,6 +29,9 @@ foreach(file IN LISTS test_files)
         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
     set_tests_properties(python.${name} PROPERTIES LABELS python TIMEOUT 300)
 endforeach()
+# test_readme.py (registered above) runs every code block of README.md, Blender's included where
+# Blender is installed: about a minute on 2 cores.
+set_tests_properties(python.test_readme PROPERTIES TIMEOUT 600)
 
 # The stubs' option regions and the add-on's option table are made from the module's tables
 # (scripts/generate_schema.py): this fails when a checked-in copy is out of date.
