@@ -116,3 +116,16 @@ def choose_route(scene, view_layer):
         % (why, "compositing is off" if not use_compositing
            else "no compositor nodes" if tree is None
            else "Composite only receives the render"))
+
+
+def corrected_view_layers(scene, view_layer, route):
+    """The view layers a frame run corrects. With Cycles' denoiser, every view layer Blender
+    renders, when each has its own denoised Combined and Noisy Image (Cycles denoising on for
+    it); otherwise `view_layer` alone: through the compositor, Composite is one image for all
+    of them."""
+    if route.kind != "CYCLES" or scene.render.use_single_layer:
+        return [view_layer]
+    rendered = [vl for vl in scene.view_layers if vl.use]
+    if view_layer not in rendered or not all(vl.cycles.use_denoising for vl in rendered):
+        return [view_layer]
+    return rendered

@@ -92,11 +92,10 @@ def remove_debris(out_dir):
 class FramePlan:
     """Everything one frame needs; workdir holds the seed renders until cleanup()."""
 
-    def __init__(self, frame, output, route, view_layer):
+    def __init__(self, frame, output, route):
         self.frame = frame
         self.output = output
         self.route = route
-        self.view_layer = view_layer
         out_dir = os.path.dirname(output)
         try:
             os.makedirs(out_dir, exist_ok=True)

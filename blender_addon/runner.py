@@ -127,11 +127,16 @@ class FramesRun(_Run):
         self.overwrite = self.settings.overwrite if overwrite is None else bool(overwrite)
         self.route = denoiser_route.choose_route(scene, view_layer)
         self.summary.route = self.route.text
-        self.options = correction_options.correction_options(self.settings, view_layer.name)
+        self.view_layers = denoiser_route.corrected_view_layers(scene, view_layer, self.route)
+        # Each corrected layer gets its SSPC pass ("all": every layer of the seed files).
+        self.options = correction_options.correction_options(
+            self.settings, view_layer.name if self.view_layers == [view_layer] else "all")
         self.queue = collections.deque(frames)
         self.frames = list(frames)
         self.load_module()
         self.log("denoiser: %s" % self.route.text)
+        if len(self.view_layers) > 1:
+            self.log("view layers: %s" % ", ".join(vl.name for vl in self.view_layers))
 
     def status_text(self):
         text = super().status_text()
@@ -152,11 +157,11 @@ class FramesRun(_Run):
                 self.summary.skipped.append((frame, output))
                 self.log("frame %d: %s exists, skipped" % (frame, output))
                 continue
-            self.plan = output_paths.FramePlan(frame, output, self.route, self.view_layer.name)
+            self.plan = output_paths.FramePlan(frame, output, self.route)
             for path in self.plan.removed_debris:
                 self.log("removed %s, left by an interrupted run" % path)
             try:
-                seed_render.render_seeds(self.scene, self.view_layer, self.settings,
+                seed_render.render_seeds(self.scene, self.view_layers, self.settings,
                                          self.plan, log=self.log)
                 self._start_job(self.plan.seed_a, self.plan.seed_b, output, self.options,
                                 "frame %d" % frame, sync)

@@ -25,9 +25,10 @@ def render_still(scene):
     return bpy.ops.render.render(write_still=True, scene=scene.name)
 
 
-def render_seeds(scene, view_layer, settings, plan, log=None):
+def render_seeds(scene, view_layers, settings, plan, log=None):
     """Renders plan.frame twice (seeds s and s+1, half the samples each) into plan's seed
-    files. Every changed setting is restored before this returns or raises."""
+    files, with the passes the correction reads on for each of `view_layers`. Every changed
+    setting is restored before this returns or raises."""
     render, cycles = scene.render, scene.cycles
     base_seed = cycles.seed
     with SceneSettings(scene) as s, compositor.user_compositing(scene):
@@ -39,9 +40,10 @@ def render_seeds(scene, view_layer, settings, plan, log=None):
         s.set(im, "color_depth", "32")
         s.set(im, "exr_codec", "ZIP")
         s.set(im, "color_mode", "RGBA")
-        s.set(view_layer.cycles, "denoising_store_passes", True)
-        if settings.visibility_pass == "AO":
-            s.set(view_layer, "use_pass_ambient_occlusion", True)
+        for view_layer in view_layers:
+            s.set(view_layer.cycles, "denoising_store_passes", True)
+            if settings.visibility_pass == "AO":
+                s.set(view_layer, "use_pass_ambient_occlusion", True)
         if plan.route.disable_cycles_denoising:
             s.set(cycles, "use_denoising", False)
         for path, seed in ((plan.seed_a, base_seed), (plan.seed_b, base_seed + 1)):

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: GPL-3.0-or-later
-# Installs every build and test dependency of sspc from Debian 12 packages.
-# Run as root (CI and the README call it); it is idempotent.
+# Installs every build and test dependency of sspc: Debian 12 packages for the build, and
+# the project's .venv from PyPI for the Blender tests in official Blender (bpy). Run as root
+# (CI and the README call it); it is idempotent and quick when everything is there.
 set -euo pipefail
 packages=(
     build-essential cmake ninja-build pkg-config clang-format clang-tidy flake8
@@ -19,10 +20,28 @@ for p in "${packages[@]}"; do
 done
 if [ ${#missing[@]} -eq 0 ]; then
     echo "install_deps: all ${#packages[@]} packages already installed"
+else
+    SUDO=""
+    [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+    echo "install_deps: installing ${missing[*]}"
+    $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends \
+        "${missing[@]}"
+fi
+
+# The project's virtual environment, .venv (ignored by git), from PyPI with every version
+# pinned in venv-requirements.txt: official Blender as the bpy module, for the add-on's tests
+# in the Blender artists use, and pyoidn. Made from Debian's /usr/bin/python3, the interpreter
+# the sspc module is built for, seeing its site-packages (Debian's OpenImageIO and pytest; the
+# pinned numpy < 2 that bpy needs comes first). Redone only when the pins change.
+cd "$(dirname "$0")/.."
+requirements=scripts/venv-requirements.txt
+if cmp -s "$requirements" .venv/sspc-requirements.txt; then
+    echo "install_deps: .venv up to date ($requirements)"
     exit 0
 fi
-SUDO=""
-[ "$(id -u)" -eq 0 ] || SUDO="sudo"
-echo "install_deps: installing ${missing[*]}"
-$SUDO apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+echo "install_deps: making .venv from $requirements (official Blender as bpy: ~370 MB)"
+rm -rf .venv
+/usr/bin/python3 -m venv --system-site-packages .venv
+.venv/bin/python -m pip install --quiet --disable-pip-version-check -r "$requirements"
+cp "$requirements" .venv/sspc-requirements.txt

@@ -52,8 +52,11 @@ if(TARGET sspc_python)
     add_subdirectory(python)
 endif()
 
-# The Blender add-on's tests: only where Blender is installed and the Python module is built.
+# The Blender add-on's tests: where a Blender (the executable, or official Blender as the bpy
+# module in the project's .venv, made by scripts/install_deps.sh) and the Python module are.
 find_program(SSPC_BLENDER_EXECUTABLE blender)
-if(SSPC_BLENDER_EXECUTABLE AND TARGET sspc_python)
+set(SSPC_BPY_PYTHON ${PROJECT_SOURCE_DIR}/.venv/bin/python CACHE FILEPATH
+    "A Python that imports bpy (official Blender as a module) for the add-on's bpy tests")
+if(TARGET sspc_python)
     add_subdirectory(blender)
 endif()

@@ -1,52 +1,78 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-# The Blender add-on's tests, run in real Blender (label `blender`; ctest -L blender):
-#   blender -b --factory-startup --python-exit-code 1 --python tests/blender/test_<name>.py
+# The Blender add-on's tests, run in real Blender, in two builds where they are there:
+#   label `blender`: the blender executable (Debian's 3.4):
+#       blender -b --factory-startup --python-exit-code 1 --python tests/blender/test_<name>.py
+#   label `bpy`: official Blender as the bpy module (the project's .venv, pinned by
+#       scripts/venv-requirements.txt; Cycles with OpenImageDenoise):
+#       .venv/bin/python tests/blender/test_<name>.py
 # Each test gets a scratch folder in the build tree, used for its renders, its own
 # BLENDER_USER_SCRIPTS (where the add-on gets installed) and BLENDER_USER_CONFIG, so that
 # nothing touches ~/.config/blender. RUN_SERIAL: one Blender at a time (they render).
-# Included from tests/CMakeLists.txt only when Blender is found (SSPC_BLENDER_EXECUTABLE)
-# and the sspc_python target exists.
 
 get_target_property(sspc_python_dir sspc_python SSPC_PYTHON_BUILD_DIR)
 if(NOT sspc_python_dir)
     set(sspc_python_dir ${CMAKE_BINARY_DIR}/python)
 endif()
 
-set(blender_tests install panel render_frame compositor cancel render_animation cli)
+# Every build runs these; test_cli starts Blender executables (the bpy module has none) and
+# test_oidn_route needs Cycles with OpenImageDenoise (Debian's 3.4 has none).
+set(common_tests install panel render_frame compositor cancel render_animation)
 if(TARGET sspc_cli)
-    list(APPEND blender_tests correct_files)  # compares with the sspc command
+    list(APPEND common_tests correct_files)  # compares with the sspc command
 endif()
 
-foreach(name IN LISTS blender_tests)
-    set(scratch ${CMAKE_CURRENT_BINARY_DIR}/${name})
-    add_test(NAME blender_${name}
-        COMMAND ${SSPC_BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
-                --python ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.py
-        WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-    set(env
-        "SSPC_ADDON_DIR=${PROJECT_SOURCE_DIR}/blender_addon"
-        "SSPC_EXAMPLE_DIR=${PROJECT_SOURCE_DIR}/examples/data"
-        "SSPC_TEST_DIR=${scratch}"
-        "BLENDER_USER_SCRIPTS=${scratch}/user_scripts"
-        "BLENDER_USER_CONFIG=${scratch}/user_config")
-    if(TARGET sspc_cli)
-        list(APPEND env "SSPC_CLI=$<TARGET_FILE:sspc_cli>")
-    endif()
-    if(name STREQUAL "install")
-        # Finds the module through the add-on preference only: not on PYTHONPATH.
-        list(APPEND env "SSPC_TEST_MODULE_DIR=${sspc_python_dir}")
-        set(env_mod "PYTHONPATH=unset:")
+# add_blender_tests(PREFIX LABEL RUNNER... TESTS names...)
+function(add_blender_tests prefix label)
+    cmake_parse_arguments(arg "" "" "RUNNER;TESTS" ${ARGN})
+    foreach(name IN LISTS arg_TESTS)
+        set(scratch ${CMAKE_CURRENT_BINARY_DIR}/${prefix}/${name})
+        add_test(NAME ${prefix}_${name}
+            COMMAND ${arg_RUNNER} ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.py
+            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+        set(env
+            "SSPC_ADDON_DIR=${PROJECT_SOURCE_DIR}/blender_addon"
+            "SSPC_EXAMPLE_DIR=${PROJECT_SOURCE_DIR}/examples/data"
+            "SSPC_TEST_DIR=${scratch}"
+            "BLENDER_USER_SCRIPTS=${scratch}/user_scripts"
+            "BLENDER_USER_CONFIG=${scratch}/user_config")
+        if(TARGET sspc_cli)
+            list(APPEND env "SSPC_CLI=$<TARGET_FILE:sspc_cli>")
+        endif()
+        if(name STREQUAL "install")
+            # Finds the module through the add-on preference only: not on PYTHONPATH.
+            list(APPEND env "SSPC_TEST_MODULE_DIR=${sspc_python_dir}")
+            set(env_mod "PYTHONPATH=unset:")
+        else()
+            set(env_mod "PYTHONPATH=path_list_prepend:${sspc_python_dir}")
+        endif()
+        set(timeout 120)
+        if(name MATCHES "render_animation|cli")
+            set(timeout 240)
+        endif()
+        set_tests_properties(${prefix}_${name} PROPERTIES
+            LABELS ${label}
+            TIMEOUT ${timeout}
+            RUN_SERIAL TRUE
+            ENVIRONMENT "${env}"
+            ENVIRONMENT_MODIFICATION "${env_mod}")
+    endforeach()
+endfunction()
+
+if(SSPC_BLENDER_EXECUTABLE)
+    add_blender_tests(blender blender
+        RUNNER ${SSPC_BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1 --python
+        TESTS ${common_tests} cli)
+endif()
+
+if(EXISTS ${SSPC_BPY_PYTHON})
+    execute_process(COMMAND ${SSPC_BPY_PYTHON} -c
+                        "import bpy, _cycles; print(bpy.app.version_string, end='')"
+                    OUTPUT_VARIABLE bpy_version RESULT_VARIABLE bpy_missing ERROR_QUIET)
+    if(bpy_missing)
+        message(WARNING "${SSPC_BPY_PYTHON} does not import bpy (scripts/install_deps.sh makes "
+                        ".venv with it): the add-on's bpy tests are not registered")
     else()
-        set(env_mod "PYTHONPATH=path_list_prepend:${sspc_python_dir}")
+        message(STATUS "add-on tests also in bpy ${bpy_version} (${SSPC_BPY_PYTHON})")
+        add_blender_tests(bpy bpy RUNNER ${SSPC_BPY_PYTHON} TESTS ${common_tests} oidn_route)
     endif()
-    set(timeout 120)
-    if(name MATCHES "render_animation|cli")
-        set(timeout 240)
-    endif()
-    set_tests_properties(blender_${name} PROPERTIES
-        LABELS blender
-        TIMEOUT ${timeout}
-        RUN_SERIAL TRUE
-        ENVIRONMENT "${env}"
-        ENVIRONMENT_MODIFICATION "${env_mod}")
-endforeach()
+endif()

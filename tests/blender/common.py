@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Helpers of the Blender add-on tests (run inside Blender: blender -b --factory-startup
---python-exit-code 1 --python tests/blender/test_*.py).
+"""Helpers of the Blender add-on tests, run inside Blender (blender -b --factory-startup
+--python-exit-code 1 --python tests/blender/test_*.py) or in Python with official Blender as
+the bpy module (the project's .venv: .venv/bin/python tests/blender/test_*.py).
 
 Environment (ctest sets all of it; the defaults suit a build in <repo>/build):
   SSPC_ADDON_DIR        the add-on sources (default <repo>/blender_addon)
@@ -28,6 +29,14 @@ ADDON_DIR = os.environ.get("SSPC_ADDON_DIR", os.path.join(REPO, "blender_addon")
 SSPC_CLI = os.environ.get("SSPC_CLI", os.path.join(REPO, "build", "bin", "sspc"))
 EXAMPLE_DIR = os.environ.get("SSPC_EXAMPLE_DIR", os.path.join(REPO, "examples", "data"))
 ADDON_NAME = "sspc_blender"
+#: This build's Cycles has OpenImageDenoise (official builds; Debian's 3.4 has not).
+CYCLES_HAS_OIDN = bool(getattr(__import__("_cycles"), "with_openimagedenoise", False))
+#: bpy imported as a Python module (no Blender executable: the CLI tests cannot run there).
+RUNNING_AS_MODULE = not bpy.app.binary_path
+#: A render engine other than Cycles (EEVEE's identifier was BLENDER_EEVEE_NEXT in 4.2-4.5).
+OTHER_ENGINE = next(e for e in ("BLENDER_EEVEE", "BLENDER_EEVEE_NEXT", "BLENDER_WORKBENCH")
+                    if e in {i.identifier for i in
+                             bpy.types.RenderSettings.bl_rna.properties["engine"].enum_items})
 
 # The cheapest correction (the tests check plumbing, not quality).
 CHEAP = {"preset": "FAST", "use_custom": True, "epochs": 1, "window": 5, "setting": "D",
@@ -107,7 +116,10 @@ def make_scene(size=64, samples=8, compositor="BILATERAL"):
     c.samples = samples
     c.seed = 7
     c.use_adaptive_sampling = False
-    c.use_denoising = True  # what a user has on; Debian's build has no denoiser for it
+    # On, as users have it; without a Cycles denoiser (Debian's build) the compositor filter
+    # is the route then. With OpenImageDenoise, Cycles' would be the route: a scene whose
+    # denoiser is the compositor's has Cycles' off.
+    c.use_denoising = not (compositor and CYCLES_HAS_OIDN)
     scene.frame_start, scene.frame_end = 1, 3
     scene.frame_set(1)
     if compositor:
@@ -203,5 +215,10 @@ class Checks:
         print("%d passed, %d failed %s" % (self.passed, len(self.failed), self.failed or ""),
               flush=True)
         sys.stdout.flush()
+        if RUNNING_AS_MODULE:
+            # bpy 4.5 as a module can hang in a static destructor at exit (its delayed-close
+            # thread waits on a condition variable being destroyed): leave without them.
+            sys.stderr.flush()
+            os._exit(1 if self.failed else 0)
         if self.failed:
             sys.exit(1)

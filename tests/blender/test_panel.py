@@ -9,8 +9,8 @@ import os
 import re
 import sys
 
-import addon_utils
 import bpy
+import addon_utils  # noqa: I100  (after bpy, which puts it on sys.path as a module)
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import common  # noqa: E402
@@ -72,7 +72,7 @@ def test_panel_is_under_cycles_denoise():
     # are hidden then) the top-level one stands in.
     scene.render.engine = "CYCLES"
     assert panel.poll(bpy.context) and not stand_in.poll(bpy.context)
-    scene.render.engine = "BLENDER_EEVEE"
+    scene.render.engine = common.OTHER_ENGINE
     assert stand_in.poll(bpy.context) and not panel.poll(bpy.context)
     scene.render.engine = "CYCLES"
 

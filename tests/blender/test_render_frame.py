@@ -195,7 +195,7 @@ def test_no_denoiser_is_refused():
 
 
 def test_needs_cycles():
-    scene.render.engine = "BLENDER_EEVEE"
+    scene.render.engine = common.OTHER_ENGINE
     try:
         bpy.ops.sspc.render_frame()
     except RuntimeError as e:
