@@ -12,8 +12,8 @@ user_compositing_view(), and the seed renders (their Composite pass is the denoi
 that gets corrected) through the with-block user_compositing().
 
 Blender 5.0 replaced scene.node_tree with scene.compositing_node_group and the Composite
-node with the group's output; compositor_tree() and final_input() are the places that know
-(only compositor_tree() does so far). Main thread only.
+node with the group's output; compositor_tree(), final_input() and _new_output() are the
+places that know. Main thread only.
 """
 
 import contextlib
@@ -29,10 +29,14 @@ _TURNED_ON = "sspc_turned_on"
 _GAP = 60  # node editor units between the result node and its neighbours
 
 
+# Blender 5.0: the compositor is a node group of the scene, its output the Group Output.
+GROUPS = bpy.app.version >= (5, 0, 0)
+
+
 def compositor_tree(scene, in_use=True):
     """The scene's compositing node tree; with in_use, None when the compositor is off."""
-    if bpy.app.version >= (5, 0, 0):  # 5.0 replaced scene.node_tree with a node group
-        return getattr(scene, "compositing_node_group", None)
+    if GROUPS:  # no group: no compositing nodes
+        return scene.compositing_node_group
     if in_use and not scene.use_nodes:
         return None
     return scene.node_tree
@@ -40,9 +44,11 @@ def compositor_tree(scene, in_use=True):
 
 def final_input(tree):
     """The input socket whose image the compositor outputs: the active Composite node's
-    Image input (an unmuted one, the active first, then a linked one), or None."""
-    composites = [n for n in tree.nodes
-                  if n.bl_idname == "CompositorNodeComposite" and not n.mute and n.inputs]
+    Image input (5.0: the active Group Output's first input; an unmuted one, the active
+    first, then a linked one), or None."""
+    kind = "NodeGroupOutput" if GROUPS else "CompositorNodeComposite"
+    composites = [n for n in tree.nodes if n.bl_idname == kind and not n.mute and n.inputs
+                  and n.inputs[0].bl_idname != "NodeSocketVirtual"]
     composites.sort(key=lambda n: (not getattr(n, "is_active_output", False),
                                    not n.inputs[0].is_linked))
     return composites[0].inputs[0] if composites else None
@@ -140,12 +146,15 @@ def wire_result(scene, image, view_layer_name):
     SSPC pass."""
     turned_on = []
     if compositor_tree(scene) is None:
-        scene.use_nodes = True  # Blender adds Render Layers -> Composite to an empty tree
-        turned_on.append("use_nodes")
+        if GROUPS:  # a group as Blender's New makes it: Render Layers -> Group Output
+            _new_group(scene)
+        else:
+            scene.use_nodes = True  # Blender adds Render Layers -> Composite to an empty tree
+            turned_on.append("use_nodes")
     tree = compositor_tree(scene)
     target = final_input(tree)
     if target is None:
-        target = _add_node(tree, "CompositorNodeComposite", "Composite").inputs[0]
+        target = _new_output(tree)
     wiring = _wiring(scene)
     node = tree.nodes.get(RESULT_NODE)
     created = node is None
@@ -195,6 +204,28 @@ def unwire_result(scene):
         _set_scene_flags(scene, _turned_on(node), False)
     tree.nodes.remove(node)
     return True
+
+
+def _new_output(tree):
+    """A final output for `tree`; returns its image input."""
+    if not GROUPS:
+        return _add_node(tree, "CompositorNodeComposite", "Composite").inputs[0]
+    if not any(i.in_out == "OUTPUT" for i in tree.interface.items_tree
+               if i.item_type == "SOCKET"):
+        tree.interface.new_socket("Image", in_out="OUTPUT", socket_type="NodeSocketColor")
+    return _add_node(tree, "NodeGroupOutput", "Group Output").inputs[0]
+
+
+def _new_group(scene):
+    """Blender 5.0: the scene's compositing node group, Render Layers into its output (it
+    passes the render through, as no compositing does: it is left when unwired)."""
+    tree = bpy.data.node_groups.new("Compositor Nodes", "CompositorNodeTree")
+    scene.compositing_node_group = tree
+    layers = _add_node(tree, "CompositorNodeRLayers", "Render Layers")
+    output = _new_output(tree)
+    layers.location, output.node.location = (-300, 0), (200, 0)
+    tree.links.new(layers.outputs["Image"], output)
+    return tree
 
 
 def _add_node(tree, bl_idname, name):

@@ -34,6 +34,11 @@ class SceneSettings:
         for attr in self.FORMAT_DEPENDENT:
             if hasattr(image_settings, attr):
                 self.set(image_settings, attr, getattr(image_settings, attr))
+        if file_format == "OPEN_EXR_MULTILAYER" and hasattr(image_settings, "media_type"):
+            # Blender 5.0: multilayer is a media type, which offers that file format; setting
+            # it changes the format, so the format is saved first.
+            self.set(image_settings, "file_format", image_settings.file_format)
+            self.set(image_settings, "media_type", "MULTI_LAYER_IMAGE")
         self.set(image_settings, "file_format", file_format)
 
     def set_frame(self, frame):
@@ -45,8 +50,9 @@ class SceneSettings:
         originals = {}
         for owner, attr, old in self._saved:
             originals.setdefault((owner.as_pointer(), attr), (owner, attr, old))
-        # The file format first, then what depends on it, then the rest.
-        order = sorted(originals.values(), key=lambda e: e[1] != "file_format")
+        # The media type (5.0), the file format, then what depends on them.
+        first = {"media_type": 0, "file_format": 1}
+        order = sorted(originals.values(), key=lambda e: first.get(e[1], 2))
         for owner, attr, old in reversed(self._saved):
             try:
                 if getattr(owner, attr) != old:

@@ -127,15 +127,36 @@ def make_scene(size=64, samples=8, compositor="BILATERAL"):
     return scene
 
 
+#: The final output node of the compositor (Blender 5.0: the node group's output).
+GROUPS = bpy.app.version >= (5, 0, 0)
+COMPOSITE = "NodeGroupOutput" if GROUPS else "CompositorNodeComposite"
+
+
+def compositor_tree(scene):
+    """The scene's compositing node tree, turned on (5.0: its node group, made if none)."""
+    if not GROUPS:
+        scene.use_nodes = True
+        return scene.node_tree
+    if scene.compositing_node_group is None:
+        scene.compositing_node_group = bpy.data.node_groups.new("Compositor Nodes",
+                                                                "CompositorNodeTree")
+    tree = scene.compositing_node_group
+    if not any(i.item_type == "SOCKET" and i.in_out == "OUTPUT" for i in tree.interface.items_tree):
+        tree.interface.new_socket("Image", in_out="OUTPUT", socket_type="NodeSocketColor")
+    return tree
+
+
 def build_compositor(scene, kind="BILATERAL"):
-    scene.use_nodes = True
-    tree = scene.node_tree
+    tree = compositor_tree(scene)
     tree.nodes.clear()
     rl = tree.nodes.new("CompositorNodeRLayers")
-    comp = tree.nodes.new("CompositorNodeComposite")
+    comp = tree.nodes.new(COMPOSITE)
     if kind == "BILATERAL":
         bil = tree.nodes.new("CompositorNodeBilateralblur")
-        bil.sigma_color, bil.sigma_space, bil.iterations = 0.3, 5.0, 1
+        if hasattr(bil, "sigma_color"):
+            bil.sigma_color, bil.sigma_space, bil.iterations = 0.3, 5.0, 1
+        else:  # 5.0: the settings are inputs
+            bil.inputs["Threshold"].default_value, bil.inputs["Size"].default_value = 0.3, 5
         tree.links.new(rl.outputs["Image"], bil.inputs["Image"])
         tree.links.new(bil.outputs["Image"], comp.inputs["Image"])
     else:  # "PASSTHROUGH": the compositor does nothing

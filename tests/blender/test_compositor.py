@@ -17,12 +17,12 @@ import common  # noqa: E402
 WORK = common.test_dir("compositor")
 addon = common.install_addon(WORK)
 scene = common.make_scene()
-tree = scene.node_tree
+tree = common.compositor_tree(scene)
 s = scene.sspc
 
 
 def composite():
-    return next(n for n in tree.nodes if n.bl_idname == "CompositorNodeComposite")
+    return next(n for n in tree.nodes if n.bl_idname == common.COMPOSITE)
 
 
 def feeder():

@@ -58,16 +58,16 @@ def test_writes_seed_passes_plus_sspc():
     # checks that in detail).
     image = bpy.data.images.get("SSPC Result")
     assert image is not None and os.path.samefile(bpy.path.abspath(image.filepath), output)
-    node = scene.node_tree.nodes.get("SSPC Result")
+    node = common.compositor_tree(scene).nodes.get("SSPC Result")
     assert node is not None and node.image == image
-    comp = next(n for n in scene.node_tree.nodes if n.bl_idname == "CompositorNodeComposite")
+    comp = next(n for n in common.compositor_tree(scene).nodes if n.bl_idname == common.COMPOSITE)
     link = comp.inputs["Image"].links[0]
     assert (link.from_node, link.from_socket.name) == (node, "SSPC")
     assert common.leftovers(out_dir) == []
     # Unticking leaves the compositor as the other tests expect it.
     common.configure(scene, keep_seeds=False, visibility_pass="NONE",
                      add_compositor_node=False)
-    assert "SSPC Result" not in scene.node_tree.nodes
+    assert "SSPC Result" not in common.compositor_tree(scene).nodes
     assert comp.inputs["Image"].links[0].from_node.name == "Bilateral Blur"
 
 
@@ -164,7 +164,7 @@ def expect_no_denoiser():
 
 
 def test_no_denoiser_is_refused():
-    tree = scene.node_tree
+    tree = common.compositor_tree(scene)
     bil = next(n for n in tree.nodes if n.bl_idname == "CompositorNodeBilateralblur")
     try:
         bil.mute = True  # the compositor passes the render through
@@ -182,9 +182,9 @@ def test_no_denoiser_is_refused():
     # A Denoise node does nothing without OpenImageDenoise: refused too.
     if "OPENIMAGEDENOISE" not in addon.denoiser_route.cycles_denoisers():
         common.build_compositor(scene, "PASSTHROUGH")
-        tree = scene.node_tree
+        tree = common.compositor_tree(scene)
         rl = next(n for n in tree.nodes if n.bl_idname == "CompositorNodeRLayers")
-        comp = next(n for n in tree.nodes if n.bl_idname == "CompositorNodeComposite")
+        comp = next(n for n in tree.nodes if n.bl_idname == common.COMPOSITE)
         den = tree.nodes.new("CompositorNodeDenoise")
         tree.links.new(rl.outputs["Image"], den.inputs["Image"])
         tree.links.new(den.outputs["Image"], comp.inputs["Image"])
