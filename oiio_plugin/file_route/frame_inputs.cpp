@@ -106,7 +106,7 @@ bool resolve_seed_passes(const FileRequest& r, const OIIO::ImageSpec& spec, Half
 // checks its data window and channels.
 bool load_buffer(const FileRequest& r, Half h, BufferKind k, const oiio::ResolvedPasses& passes,
                  const OIIO::ImageSpec& base, const std::string& base_name, LayerInputs& in,
-                 std::string& error) {
+                 std::string& error, const std::function<bool()>& keep_going) {
     const std::string& file = r.separate_file(h, k);
     OIIO::ImageBuf& buf = in.buffer(h, k);
     std::string& source = in.sources[size_t(h)][size_t(k)];
@@ -114,7 +114,7 @@ bool load_buffer(const FileRequest& r, Half h, BufferKind k, const oiio::Resolve
         buf = oiio::load_image(file, r.max_pixels);
         source = file;
     } else if (r.seeds.size() == 2 && !passes[k].empty()) {
-        buf = oiio::load_pass(r.seeds[size_t(h)], passes[k], r.max_pixels);
+        buf = oiio::load_pass(r.seeds[size_t(h)], passes[k], r.max_pixels, keep_going);
         source = r.seeds[size_t(h)] + ": " + passes[k];
         if (h == Half::A && k == BufferKind::Noisy) in.noisy_pass_in_base = passes[k];
     } else {
@@ -175,7 +175,7 @@ bool load_layer_inputs(const FileRequest& r, const std::array<OIIO::ImageSpec, 2
                 error = "cancelled";
                 return false;
             }
-            if (!load_buffer(r, h, k, passes, base, base_name, in, error)) return false;
+            if (!load_buffer(r, h, k, passes, base, base_name, in, error, keep_going)) return false;
         }
     }
     if (error = missing_buffer(r, in); !error.empty()) return false;

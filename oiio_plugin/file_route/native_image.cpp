@@ -8,6 +8,7 @@
 
 #include "sspc/oiio/exr_header_check.hpp"
 #include "sspc/oiio/image_size_limit.hpp"
+#include "sspc/oiio/stop_asker.hpp"
 
 namespace sspc::file_route {
 
@@ -57,7 +58,7 @@ std::string unsupported_layout(OIIO::ImageInput& in, const std::string& filename
 }
 
 bool read_native_image(const std::string& filename, std::int64_t max_pixels, NativeImage& out,
-                       std::string& error) {
+                       std::string& error, const std::function<bool()>& keep_going) {
     error = oiio::exr_header_problem(filename, max_pixels);
     if (!error.empty()) return false;
     std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(filename);
@@ -87,7 +88,15 @@ bool read_native_image(const std::string& filename, std::int64_t max_pixels, Nat
     // Below the limits a buffer can still be more than the memory left: an error, not an abort.
     try {
         std::vector<std::byte> packed(pixels * pixel_bytes);
-        if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeUnknown, packed.data())) {
+        oiio::StopAsker asker{keep_going};
+        const bool read = in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeUnknown, packed.data(),
+                                         OIIO::AutoStride, OIIO::AutoStride, OIIO::AutoStride,
+                                         asker.callback(), &asker);
+        if (asker.stopped) {
+            error = filename + ": cancelled";
+            return false;
+        }
+        if (!read) {
             const std::string why = in->geterror();
             error = filename + ": cannot read pixels: " + (why.empty() ? "read failed" : why);
             return false;
@@ -113,8 +122,7 @@ bool write_native_image(OIIO::Filesystem::IOProxy& file, const std::string& file
                         const std::string& format_name, const NativeImage& image,
                         std::string& error, const std::function<bool()>& keep_going) {
     const OIIO::ImageSpec& spec = image.spec;
-    bool cancelled = keep_going && !keep_going();
-    if (cancelled) {
+    if (keep_going && !keep_going()) {
         error = "cancelled";
         return false;
     }
@@ -148,19 +156,11 @@ bool write_native_image(OIIO::Filesystem::IOProxy& file, const std::string& file
         return false;
     };
     if (!out->open(filename, spec)) return failed("cannot write", out->geterror());
-    // OIIO asks between blocks of scanlines, on this thread; true stops the write.
-    struct Asker {
-        const std::function<bool()>& keep_going;
-        bool& cancelled;
-    } asker{keep_going, cancelled};
-    const OIIO::ProgressCallback ask = [](void* data, float) {
-        auto* a = static_cast<Asker*>(data);
-        a->cancelled = a->cancelled || (a->keep_going && !a->keep_going());
-        return a->cancelled;
-    };
-    const bool written = out->write_image(OIIO::TypeUnknown, packed.data(), OIIO::AutoStride,
-                                          OIIO::AutoStride, OIIO::AutoStride, ask, &asker);
-    if (cancelled) {
+    oiio::StopAsker asker{keep_going};
+    const bool written =
+        out->write_image(OIIO::TypeUnknown, packed.data(), OIIO::AutoStride, OIIO::AutoStride,
+                         OIIO::AutoStride, asker.callback(), &asker);
+    if (asker.stopped) {
         out->close();
         error = "cancelled";
         return false;

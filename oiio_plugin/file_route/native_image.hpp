@@ -45,8 +45,10 @@ std::string unsupported_layout(OIIO::ImageInput& in, const std::string& filename
 /// Reads subimage 0 of `filename` without any conversion. Returns false with `error` naming
 /// the file ("a.exr: cannot read pixels: ...") for unreadable, deep or multi-part files and for
 /// data windows of more than `max_pixels` pixels (refused before anything is allocated).
+/// `keep_going` (optional) is asked between blocks of scanlines; when it returns false the
+/// read stops and `error` says "cancelled".
 bool read_native_image(const std::string& filename, std::int64_t max_pixels, NativeImage& out,
-                       std::string& error);
+                       std::string& error, const std::function<bool()>& keep_going = {});
 
 /// Writes `image` through `file` (named `filename`; e.g. a CheckedOutputProxy) with the OIIO
 /// writer `format_name` (e.g. "openexr"), whatever the file name's extension. Returns false

@@ -203,7 +203,9 @@ std::string read_headers(Run& run) {
         for (size_t h = 0; h < 2; ++h)
             if (!read_exr_header(r.seeds[h], r.max_pixels, run.seed_specs[h], error)) return error;
     run.base_name = run.have_seeds() ? r.seeds[0] : r.separate_file(Half::A, BufferKind::Noisy);
-    if (!read_native_image(run.base_name, r.max_pixels, run.base, error)) return error;
+    if (!read_native_image(run.base_name, r.max_pixels, run.base, error,
+                           [&] { return run.keep_going(0.0f, "loading"); }))
+        return error;
     if (run.have_seeds())
         if (std::string m =
                 window_mismatch(run.seed_specs[1], r.seeds[1], run.base.spec, run.base_name);

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "sspc/oiio/exr_header_check.hpp"
+#include "sspc/oiio/stop_asker.hpp"
 
 namespace sspc::oiio {
 
@@ -209,7 +210,7 @@ bool resolve_passes(const OIIO::ImageSpec& spec, std::string_view filename,
 }
 
 OIIO::ImageBuf load_pass(const std::string& filename, std::string_view full_pass,
-                         std::int64_t max_pixels) {
+                         std::int64_t max_pixels, const std::function<bool()>& keep_going) {
     OIIO::ImageBuf result;
     auto fail = [&](const std::string& why) {
         result.errorfmt("{}: cannot read pass '{}': {}", filename, full_pass, why);
@@ -252,7 +253,12 @@ OIIO::ImageBuf load_pass(const std::string& filename, std::string_view full_pass
     // Below the limits a buffer can still be more than the memory left: an error, not an abort.
     try {
         OIIO::ImageBuf range(range_spec);
-        if (!in->read_image(0, 0, chbegin, chend, OIIO::TypeFloat, range.localpixels())) {
+        StopAsker asker{keep_going};
+        const bool read = in->read_image(0, 0, chbegin, chend, OIIO::TypeFloat, range.localpixels(),
+                                         OIIO::AutoStride, OIIO::AutoStride, OIIO::AutoStride,
+                                         asker.callback(), &asker);
+        if (asker.stopped) return fail("cancelled");
+        if (!read) {
             std::string why = in->geterror();
             return fail(why.empty() ? "read failed" : why);
         }

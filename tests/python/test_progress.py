@@ -157,8 +157,17 @@ def test_correct_files_is_asked_while_loading_and_a_cancel_there_writes_nothing(
     with pytest.raises(sspc.Cancelled):
         sspc.correct_files(example_data / "example_A.exr", example_data / "example_B.exr", out,
                            preset="fast", progress=stop_at_once)
-    assert stages == [(0.0, "loading")]  # asked before the first pass was read
+    assert stages == [(0.0, "loading")]  # asked while the first file was read
     assert list(tmp_path.iterdir()) == []
+
+
+def test_correct_files_is_asked_inside_each_read_not_only_between(example_data, tmp_path):
+    stages = []
+    sspc.correct_files(example_data / "example_A.exr", example_data / "example_B.exr",
+                       tmp_path / "corrected.exr", preset="fast", epochs=1,
+                       progress=lambda fraction, stage: stages.append(stage) or True)
+    reads = 1 + 2 * 4  # seed A whole (the output's base), then noisy, denoised, albedo, normal
+    assert stages.count("loading") > reads, stages.count("loading")
 
 
 def test_correct_files_is_asked_while_writing_and_a_cancel_there_writes_nothing(

@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -80,9 +81,11 @@ bool resolve_passes(const OIIO::ImageSpec& spec, std::string_view filename,
 /// with the file's data window. Only the pass's channel range is read (OIIO ImageInput).
 /// A data window of more than `max_pixels` pixels is refused before anything is allocated
 /// (image_size_limit.hpp). On error returns a buffer whose has_error() is true, the message
-/// naming the file and pass.
+/// naming the file and pass. `keep_going` (optional) is asked between blocks of scanlines;
+/// when it returns false the read stops and the error says "cancelled".
 OIIO::ImageBuf load_pass(const std::string& filename, std::string_view full_pass,
-                         std::int64_t max_pixels = kDefaultMaxPixels);
+                         std::int64_t max_pixels = kDefaultMaxPixels,
+                         const std::function<bool()>& keep_going = {});
 
 /// Reads subimage 0 of `filename` (any format OIIO reads) with all channels as float; a data
 /// window of more than `max_pixels` pixels is refused before anything is allocated.
