@@ -171,6 +171,22 @@ def configure(scene, **overrides):
     return s
 
 
+def expect_render_failure(addon, failing_render):
+    """Runs sspc.render_frame with the add-on's seed_render.render_still replaced by
+    `failing_render` (which raises RuntimeError("simulated ...")), and checks that the error
+    reaches the caller; the real render_still is back afterwards."""
+    real = addon.seed_render.render_still
+    addon.seed_render.render_still = failing_render
+    try:
+        bpy.ops.sspc.render_frame()
+    except RuntimeError as e:
+        assert "simulated" in str(e), e
+    else:
+        raise AssertionError("the error did not reach the caller")
+    finally:
+        addon.seed_render.render_still = real
+
+
 def scene_state(scene):
     """Every scene setting the add-on may change while rendering."""
     r, c, im = scene.render, scene.cycles, scene.render.image_settings

@@ -137,21 +137,11 @@ def test_running_again_adds_nothing_and_the_seeds_see_the_users_compositing():
 
 
 def test_a_failed_seed_render_leaves_the_wiring():
-    real = addon.seed_render.render_still
-
     def failing_render(sc):
         raise RuntimeError("simulated render failure")
 
     common.configure(scene, output_path=os.path.join(WORK, "error", "x_"))
-    addon.seed_render.render_still = failing_render
-    try:
-        bpy.ops.sspc.render_frame()
-    except RuntimeError as e:
-        assert "simulated" in str(e), e
-    else:
-        raise AssertionError("the error did not reach the caller")
-    finally:
-        addon.seed_render.render_still = real
+    common.expect_render_failure(addon, failing_render)
     assert feeder() == WIRED, feeder()
 
 

@@ -136,15 +136,7 @@ def test_settings_restored_after_error():
     out_dir = os.path.join(WORK, "error")
     common.configure(scene, output_path=os.path.join(out_dir, "x_"))
     before = common.scene_state(scene)
-    addon.seed_render.render_still = failing_render
-    try:
-        bpy.ops.sspc.render_frame()
-    except RuntimeError as e:
-        assert "simulated" in str(e), e
-    else:
-        raise AssertionError("the error did not reach the caller")
-    finally:
-        addon.seed_render.render_still = real
+    common.expect_render_failure(addon, failing_render)
     assert calls == [7, 8], calls
     common.assert_state(scene, before, " after an error")
     assert os.listdir(out_dir) == [], os.listdir(out_dir)
