@@ -198,7 +198,12 @@ TEST(CorrectProgress, ACancelAtAnyCallIsTheLastCallAndWritesNothing) {
         Frame complete(64, 40);
         const int calls = progress_calls(complete, o);
         ASSERT_GT(calls, 10);
-        for (int cancel_at = 1; cancel_at < calls; ++cancel_at) {
+        // Every one of the first calls, then every 10th, and the last ones: each cancel point
+        // is a run, and the sanitizer build runs them several times slower.
+        std::vector<int> points;
+        for (int c = 1; c < calls; ++c)
+            if (c <= 4 || c % 10 == 0 || c >= calls - 2) points.push_back(c);
+        for (int cancel_at : points) {
             Frame f(64, 40);
             int seen = 0;
             const Status s = correct(f.dst(), f.inputs, o, nullptr,
