@@ -31,7 +31,6 @@ class RunProgress {
     /// Inside a unit: asks the caller again (the last stage, the fraction so far). False:
     /// cancelled; the work in progress is then to be dropped.
     bool checkpoint() { return ask(stage_); }
-    bool cancelled() const { return cancelled_; }
 
   private:
     bool ask(const std::string& stage) {
