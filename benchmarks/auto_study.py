@@ -63,7 +63,7 @@ def run_case(case, preset, seed, threads):
         "true_half_output": half_true(ga, gb),
         "est_noisy": e["noisy"], "est_denoised": e["denoised"], "est_corrected": e["corrected"],
         "est_output": e["output"], "held_out": e["held_out"],
-        "safety_weight": report["safety_net"]["mean_weight"],
+        "safety_weight": 1.0 - report["safety_net"]["denoised_share"],
         "chosen": chosen[0]["model"] if chosen else "",
         # auto's last step: the chosen model refitted on every tile, or (when the refit did
         # worse on the held-out tiles than the held-out network) the held-out networks

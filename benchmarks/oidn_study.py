@@ -3,8 +3,9 @@
 """Does sspc improve an OpenImageDenoise render? OIDN as the denoiser of ../shared/data.
 
 Each seed file's noisy image (ViewLayer.Combined) is denoised as Cycles does with
-OpenImageDenoise (its default: the RT filter, HDR, albedo + normal auxiliaries, prefilter
-Accurate, i.e. the auxiliaries denoised first and then given as clean; quality High), then
+OpenImageDenoise (sspc.oidn.denoise: the RT filter, HDR, albedo + normal auxiliaries,
+prefilter Accurate, i.e. the auxiliaries denoised first and then given as clean; quality
+High), then
 corrected with each preset and training seed; relMSE against <scene>_ref.exr of the noisy image
 (yA+yB)/2, the OIDN image (zA+zB)/2 and the corrected one. Features: albedo, normal and the AO
 pass as visibility, as in the other studies.
@@ -14,7 +15,8 @@ Runs in the project's .venv (pyoidn; Debian's OpenImageIO through its site-packa
     PYTHONPATH=build/python .venv/bin/python benchmarks/oidn_study.py --data ../shared/data \\
         [--seeds 10] [--presets fast paper auto] [--out benchmarks/oidn_out]
 
-Writes oidn_study.csv and oidn_study.md into --out.
+Writes oidn_study.csv (row by row; a rerun skips the runs it holds) and oidn_study.md into
+--out.
 """
 import argparse
 import csv
@@ -24,7 +26,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
@@ -33,38 +34,7 @@ import trade  # noqa: E402  (the EXR reader and the case finder)
 LAYERS = ["ViewLayer.Combined", "ViewLayer.Denoising Albedo", "ViewLayer.Denoising Normal",
           "ViewLayer.AO"]
 FIELDS = ["scene", "budget", "preset", "seed", "seconds", "relmse_noisy", "relmse_oidn",
-          "relmse_corrected", "rel_to_oidn", "selection"]
-
-
-def oidn_like_cycles(noisy, albedo, normal):
-    """OIDN's RT filter as Cycles runs it by default (prefilter Accurate, HDR, quality High):
-    the albedo and normal images denoised on their own first, then given as clean."""
-    import pyoidn
-    device = pyoidn.Device(pyoidn.OIDN_DEVICE_TYPE_CPU)
-    device.commit()
-
-    def run(inputs, out, **flags):
-        with pyoidn.Filter(device, pyoidn.OIDN_FILTER_TYPE_RT) as f:
-            for name, image in inputs.items():
-                f.set_image(name, image, pyoidn.OIDN_FORMAT_FLOAT3)
-            f.set_image(pyoidn.OIDN_IMAGE_OUTPUT, out, pyoidn.OIDN_FORMAT_FLOAT3)
-            for key, value in flags.items():
-                f.set_bool(key, value)
-            f.set_quality(pyoidn.OIDN_QUALITY_HIGH)
-            f.commit()
-            f.execute()
-        error = device.get_error()
-        if error:
-            sys.exit(f"oidn_study: OIDN failed: {error}")
-
-    c = lambda a: np.ascontiguousarray(a, dtype=np.float32)  # noqa: E731
-    clean_albedo, clean_normal = np.empty_like(c(albedo)), np.empty_like(c(normal))
-    run({pyoidn.OIDN_IMAGE_ALBEDO: c(albedo)}, clean_albedo)
-    run({pyoidn.OIDN_IMAGE_NORMAL: c(normal)}, clean_normal)
-    out = np.empty_like(c(noisy))
-    run({pyoidn.OIDN_IMAGE_COLOR: c(noisy), pyoidn.OIDN_IMAGE_ALBEDO: clean_albedo,
-         pyoidn.OIDN_IMAGE_NORMAL: clean_normal}, out, hdr=True, cleanAux=True)
-    return out
+          "relmse_corrected", "rel_to_oidn", "denoised_share", "selection"]
 
 
 def main():
@@ -76,19 +46,34 @@ def main():
     ap.add_argument("--out", default=str(HERE / "oidn_out"))
     args = ap.parse_args()
     import sspc
+    import sspc.oidn
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     cases = [c for c in trade.find_cases(args.data) if c[2] == "-"]  # the seed files
     if not cases:
         sys.exit(f"oidn_study: no <scene>_<N>spp_A.exr/_B.exr + <scene>_ref.exr in {args.data}")
+    # Rows are appended to the CSV as they come, and a rerun goes on where one stopped: the
+    # full study takes most of an hour on 2 cores.
+    csv_path = out / "oidn_study.csv"
     rows = []
+    if csv_path.is_file():
+        with open(csv_path, newline="") as f:
+            rows = [dict(r, relmse_noisy=float(r["relmse_noisy"]),
+                         relmse_oidn=float(r["relmse_oidn"]),
+                         relmse_corrected=float(r["relmse_corrected"]),
+                         denoised_share=float(r["denoised_share"])) for r in csv.DictReader(f)]
+    done = {(r["scene"], r["budget"], r["preset"], str(r["seed"])) for r in rows}
+    csv_file = open(csv_path, "a", newline="")
+    writer = csv.DictWriter(csv_file, fieldnames=FIELDS)
+    if not rows:
+        writer.writeheader()
     for scene, budget, _, a_path, b_path, ref_path in cases:
         A, B = trade.load_passes(a_path, LAYERS), trade.load_passes(b_path, LAYERS)
         ref = trade.load_passes(ref_path, ["ViewLayer.Combined"]).get("ViewLayer.Combined")
         if ref is None:
             ref = next(iter(trade.load_passes(ref_path, ["Composite.Combined"]).values()))
-        z = [oidn_like_cycles(h["ViewLayer.Combined"], h["ViewLayer.Denoising Albedo"],
-                              h["ViewLayer.Denoising Normal"]) for h in (A, B)]
+        z = [sspc.oidn.denoise(h["ViewLayer.Combined"], h["ViewLayer.Denoising Albedo"],
+                               h["ViewLayer.Denoising Normal"]) for h in (A, B)]
         noisy = 0.5 * (A["ViewLayer.Combined"] + B["ViewLayer.Combined"])
         r_noisy = sspc.metrics.relmse(noisy, ref)
         r_oidn = sspc.metrics.relmse(0.5 * (z[0] + z[1]), ref)
@@ -99,6 +84,8 @@ def main():
             kw[key + "_a"], kw[key + "_b"] = A[layer], B[layer]
         for preset in args.presets:
             for seed in range(args.seeds):
+                if (scene, budget, preset, str(seed)) in done:
+                    continue
                 t0 = time.perf_counter()
                 image, report = sspc.correct(A["ViewLayer.Combined"], B["ViewLayer.Combined"],
                                              z[0], z[1], preset=preset, seed=seed,
@@ -107,14 +94,15 @@ def main():
                 row = dict(scene=scene, budget=budget, preset=preset, seed=seed,
                            seconds=round(time.perf_counter() - t0, 3), relmse_noisy=r_noisy,
                            relmse_oidn=r_oidn, relmse_corrected=r, rel_to_oidn=r / r_oidn,
+                           denoised_share=report["safety_net"]["denoised_share"],
                            selection=report.get("selection", ""))
                 rows.append(row)
+                writer.writerow(row)
+                csv_file.flush()
                 print(f"{scene} {budget} {preset} seed {seed}: noisy {r_noisy:.5f} "
                       f"OIDN {r_oidn:.5f} corrected {r:.5f} ({r / r_oidn:.3f}x)", flush=True)
-    with open(out / "oidn_study.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=FIELDS)
-        w.writeheader()
-        w.writerows(rows)
+    csv_file.close()
+    rows = [r for r in rows if r["preset"] in args.presets and int(r["seed"]) < args.seeds]
     (out / "oidn_study.md").write_text(table(rows, args))
     print(table(rows, args))
 
@@ -123,7 +111,8 @@ def table(rows, args):
     lines = [f"# sspc on OIDN-denoised renders ({platform.processor() or platform.machine()}, "
              f"{args.seeds} seed(s) per preset)", "",
              "relMSE against the reference; corrected: mean ± standard error over the seeds "
-             "(× OIDN's).", "",
+             "(× OIDN's; the share of the output the safety net gave back to OIDN's image).",
+             "",
              "| scene | spp | noisy | OIDN | " + " | ".join(args.presets) + " |",
              "|---|---|---|---|" + "---|" * len(args.presets)]
     cases = sorted({(r["scene"], r["budget"]) for r in rows})
@@ -135,7 +124,9 @@ def table(rows, args):
             mean = sum(v) / len(v)
             se = (math.sqrt(sum((x - mean) ** 2 for x in v) / (len(v) - 1) / len(v))
                   if len(v) > 1 else float("nan"))
-            cells.append(f"{mean:.5f} ± {se:.5f} ({mean / mine[0]['relmse_oidn']:.3f}×)")
+            back = sum(r["denoised_share"] for r in mine if r["preset"] == preset) / len(v)
+            cells.append(f"{mean:.5f} ± {se:.5f} ({mean / mine[0]['relmse_oidn']:.3f}×; "
+                         f"{100 * back:.0f} %)")
         lines.append(f"| {scene} | {budget.replace('spp', '')} | {mine[0]['relmse_noisy']:.5f} | "
                      f"{mine[0]['relmse_oidn']:.5f} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"

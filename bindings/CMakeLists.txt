@@ -43,7 +43,7 @@ endif()
 target_compile_options(sspc_python PRIVATE -Wall -Wextra)
 
 set(SSPC_PYTHON_BUILD_DIR ${CMAKE_BINARY_DIR}/python)
-set(package_files __init__.py __init__.pyi metrics.py metrics.pyi py.typed)
+set(package_files __init__.py __init__.pyi metrics.py metrics.pyi oidn.py py.typed)
 set_target_properties(sspc_python PROPERTIES
     OUTPUT_NAME _sspc
     LIBRARY_OUTPUT_DIRECTORY ${SSPC_PYTHON_BUILD_DIR}/sspc

@@ -27,17 +27,17 @@ bl_info = {
     "support": "COMMUNITY",
 }
 
-from . import (backend, compositor, correction_options, denoiser_route, errors,  # noqa: E402
-               jobs, operators, output_paths, properties, result_image, run_summary, runner,
-               scene_settings, seed_render, ui)
+from . import (backend, blender_version, compositor, correction_options,  # noqa: E402
+               denoiser_route, errors, jobs, operators, output_paths, properties,
+               result_image, run_summary, runner, scene_settings, seed_render, ui)
 
 if "_loaded" in globals():  # script reload: pick up edited submodules
     import importlib
 
     # Each after the modules it imports from.
-    for _m in (errors, backend, scene_settings, compositor, denoiser_route, output_paths,
-               seed_render, result_image, properties, correction_options, run_summary, jobs,
-               runner, ui, operators):
+    for _m in (errors, backend, blender_version, scene_settings, compositor, denoiser_route,
+               output_paths, seed_render, result_image, properties, correction_options,
+               run_summary, jobs, runner, ui, operators):
         importlib.reload(_m)
 _loaded = True
 

@@ -20,6 +20,8 @@ import contextlib
 
 import bpy
 
+from .blender_version import GROUPS
+
 RESULT_NODE = "SSPC Result"
 LEGACY_VIEWER = "SSPC Viewer"  # made by versions that wired a Viewer instead of Composite
 # Custom properties of the result node: what fed the final output before (node name, output
@@ -27,10 +29,6 @@ LEGACY_VIEWER = "SSPC Viewer"  # made by versions that wired a Viewer instead of
 _PREVIOUS_NODE, _PREVIOUS_SOCKET = "sspc_previous_node", "sspc_previous_socket"
 _TURNED_ON = "sspc_turned_on"
 _GAP = 60  # node editor units between the result node and its neighbours
-
-
-# Blender 5.0: the compositor is a node group of the scene, its output the Group Output.
-GROUPS = bpy.app.version >= (5, 0, 0)
 
 
 def compositor_tree(scene, in_use=True):

@@ -18,8 +18,10 @@ def correction_options(settings, view_layer_name=None):
             kw[name] = getattr(settings, name)
     if view_layer_name:
         kw["view_layer"] = view_layer_name
+    if settings.preset == "PAPER" and settings.paper_safety_net:
+        kw["safety_net"] = True
     if settings.visibility_pass == "AO":
-        kw["visibility_pass"] = "AO"
+        kw["visibility_pass"] = "AO"  # the engine finds 5.0's "Ambient Occlusion" too
     if settings.output_mode == "REPLACE_COMBINED":
         kw["replace_combined"] = True
     return kw

@@ -9,6 +9,7 @@ asks on every redraw, so the lookups here read the scene and change nothing.
 import bpy
 
 from . import compositor
+from .blender_version import OUTPUT_NODE, USE_NODES
 from .errors import SSPCError
 
 
@@ -112,10 +113,10 @@ def choose_route(scene, view_layer):
         "No denoiser: %s, and the compositor does not filter the render (%s). Turn on "
         "Render > Sampling > Denoise with a build that has OpenImageDenoise, or put a "
         "filter (a Denoise node needs OpenImageDenoise too; e.g. Bilateral Blur) between "
-        "Render Layers and Composite with Use Nodes and Post Processing > Compositing on."
+        "Render Layers and %s with %s and Post Processing > Compositing on."
         % (why, "compositing is off" if not use_compositing
            else "no compositor nodes" if tree is None
-           else "Composite only receives the render"))
+           else "%s only receives the render" % OUTPUT_NODE, OUTPUT_NODE, USE_NODES))
 
 
 def corrected_view_layers(scene, view_layer, route):

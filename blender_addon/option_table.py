@@ -136,7 +136,8 @@ OPTIONS = {
         "max": None,
         "doc": (
             "blend each tile back towards the denoised image where that "
-            "lowers the estimated error"),
+            "lowers the estimated error, and the whole frame where the "
+            "correction is not estimated clearly better"),
     },
     "safety_tile": {"type": "int", "min": 1, "max": 1024, "doc": "tile side of the safety net"},
     "auto_select": {
@@ -174,8 +175,8 @@ OPTIONS = {
 PRESETS = {
     "fast": {
         "description": (
-            "5 epochs, 11x11 window, 4 hidden layers, patch stride 128: a "
-            "quick correction"),
+            "5 epochs, 11x11 window, 4 hidden layers, patch stride 128, "
+            "safety net: a quick correction"),
         "values": {
             "setting": "D",
             "window": 11,
@@ -197,7 +198,7 @@ PRESETS = {
             "use_depth": False,
             "held_out": False,
             "early_stopping_patience": 0,
-            "safety_net": False,
+            "safety_net": True,
             "safety_tile": 16,
             "auto_select": False,
             "refit": False,
@@ -207,8 +208,8 @@ PRESETS = {
     },
     "balanced": {
         "description": (
-            "20 epochs, 13x13 window, patch stride 128: near paper's "
-            "accuracy, ~4x faster"),
+            "20 epochs, 13x13 window, patch stride 128, safety net: near "
+            "paper's accuracy, ~4x faster"),
         "values": {
             "setting": "D",
             "window": 13,
@@ -230,7 +231,7 @@ PRESETS = {
             "use_depth": False,
             "held_out": False,
             "early_stopping_patience": 0,
-            "safety_net": False,
+            "safety_net": True,
             "safety_tile": 16,
             "auto_select": False,
             "refit": False,
@@ -239,7 +240,10 @@ PRESETS = {
         },
     },
     "paper": {
-        "description": "every official default (20 epochs, 19x19 window, 8x16 network)",
+        "description": (
+            "every official default (20 epochs, 19x19 window, 8x16 network, "
+            "no safety net: can be worse than the denoised input, as the "
+            "official algorithm)"),
         "values": {
             "setting": "D",
             "window": 19,

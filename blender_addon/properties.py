@@ -12,10 +12,12 @@ from . import backend, compositor, option_table, result_image
 # table's description.
 PRESET_DESCRIPTIONS = {
     "fast": "A quick correction for previews and look development: short training, a small "
-            "filter",
+            "filter; keeps the denoised image where correcting would make it worse",
     "balanced": "Close to the paper's quality in about a quarter of its time: the everyday "
-                "choice",
-    "paper": "As in the original paper: the most thorough of the fixed presets, the slowest",
+                "choice; keeps the denoised image where correcting would make it worse",
+    "paper": "As in the original paper: the most thorough of the fixed presets, the slowest; "
+             "like the original it can make a frame worse than the denoised image (Safety "
+             "Net prevents that)",
     "auto": "Tries several setups on every frame, keeps the one it estimates best and keeps "
             "the denoised image where correcting would make it worse: the safest, slower "
             "(Time Budget limits it)",
@@ -145,6 +147,12 @@ class SSPC_PG_settings(bpy.types.PropertyGroup):
         name="Override Preset", update=_start_from_preset,
         description="Set the training passes, filter size and method yourself instead of "
                     "the preset's; they start from the chosen preset's values",
+        default=False)
+    paper_safety_net: BoolProperty(
+        name="Safety Net",
+        description="Keep the denoised image wherever the correction is estimated worse. The "
+                    "Paper preset reproduces the original method, which can make a frame "
+                    "worse than the denoised image; the other presets always have the net",
         default=False)
     visibility_pass: EnumProperty(
         name="Visibility",

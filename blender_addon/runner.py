@@ -14,8 +14,8 @@ one go in background mode, the command-line entry and scripts (progress printed)
 import collections
 import os
 
-from . import (backend, correction_options, denoiser_route, jobs, output_paths, result_image,
-               run_summary, seed_render)
+from . import (backend, blender_version, correction_options, denoiser_route, jobs, output_paths,
+               result_image, run_summary, seed_render)
 from .errors import SSPCError
 
 RUNNING, FINISHED = "RUNNING", "FINISHED"
@@ -38,6 +38,12 @@ def _failure(what, error):
 
 class _Run:
     def __init__(self, settings):
+        problem = blender_version.unsupported()
+        if problem:
+            raise SSPCError(problem)
+        warning = blender_version.untested()
+        if warning:
+            jobs.log("warning: " + warning)
         self.settings = settings
         self.module = None  # subclasses check their inputs first, then load_module()
         self.summary = run_summary.Summary()

@@ -133,6 +133,10 @@ class _PostCorrectionPanel:
             _wrapped(split, preset_summary(s), width=36)
         if s.preset == "AUTO":
             col.prop(s, "time_budget")
+        if s.preset == "PAPER":
+            col.prop(s, "paper_safety_net")
+            if not s.paper_safety_net:
+                _wrapped(col, "Paper can make a frame worse than the denoised image", width=44)
         col.prop(s, "visibility_pass")
         col.prop(s, "use_depth")
 

@@ -287,7 +287,11 @@ def configure_render(scene, args):
     c.sample_clamp_direct = 0.0
     c.sample_clamp_indirect = 0.0
     c.blur_glossy = 0.0          # "Filter Glossy"
-    c.sampling_pattern = "PROGRESSIVE_MULTI_JITTER"
+    patterns = {e.identifier for e in
+                c.bl_rna.properties["sampling_pattern"].enum_items}
+    # Blender 4.2+ offers automatic, tabulated Sobol and blue noise only.
+    c.sampling_pattern = ("PROGRESSIVE_MULTI_JITTER"
+                          if "PROGRESSIVE_MULTI_JITTER" in patterns else "AUTOMATIC")
     c.pixel_filter_type = "BLACKMAN_HARRIS"
     c.filter_width = 1.5
     c.max_bounces = 12
@@ -308,7 +312,11 @@ def configure_render(scene, args):
     vs.exposure = 0.0
     vs.gamma = 1.0
     scene.display_settings.display_device = "sRGB"
-    scene.sequencer_colorspace_settings.name = "Linear"
+    colorspaces = {e.identifier for e in scene.sequencer_colorspace_settings.bl_rna
+                   .properties["name"].enum_items}
+    # Blender 4.0 renamed it.
+    scene.sequencer_colorspace_settings.name = ("Linear" if "Linear" in colorspaces
+                                                else "Linear Rec.709")
 
     im = r.image_settings
     im.file_format = "OPEN_EXR_MULTILAYER"

@@ -38,6 +38,7 @@ add_library(sspc_oiio
     src/blender_passes.cpp
     src/channel_selection.cpp
     src/exr_header_check.cpp
+    src/exr_parts.cpp
     src/float_planes.cpp
     src/image_size_limit.cpp
     src/post_correct.cpp
@@ -55,6 +56,7 @@ add_library(sspc_command STATIC
     file_route/command_line.cpp
     file_route/corrected_output.cpp
     file_route/file_request.cpp
+    file_route/external_denoiser.cpp
     file_route/frame_inputs.cpp
     file_route/interrupt_guard.cpp
     file_route/native_image.cpp

@@ -4,6 +4,13 @@
 # the project's .venv from PyPI for the Blender tests in official Blender (bpy). Run as root
 # (CI and the README call it); it is idempotent and quick when everything is there.
 set -euo pipefail
+blender_5=0
+for arg in "$@"; do
+    case "$arg" in
+        --blender-5) blender_5=1 ;;
+        *) echo "install_deps: unknown argument '$arg' (have: --blender-5)" >&2; exit 2 ;;
+    esac
+done
 packages=(
     build-essential cmake ninja-build pkg-config clang-format clang-tidy flake8
     libopenimageio-dev openimageio-tools python3-openimageio libopencolorio-dev libopenexr-dev
@@ -34,14 +41,22 @@ fi
 # in the Blender artists use, and pyoidn. Made from Debian's /usr/bin/python3, the interpreter
 # the sspc module is built for, seeing its site-packages (Debian's OpenImageIO and pytest; the
 # pinned numpy < 2 that bpy needs comes first). Redone only when the pins change.
+# --blender-5 also makes .venv-blender5 (Blender 5.0, venv-blender5-requirements.txt) for the
+# opt-in tests in Blender 5.0 (ctest -L bpy5).
 cd "$(dirname "$0")/.."
-requirements=scripts/venv-requirements.txt
-if cmp -s "$requirements" .venv/sspc-requirements.txt; then
-    echo "install_deps: .venv up to date ($requirements)"
-    exit 0
+make_venv() {  # make_venv DIR REQUIREMENTS WHAT
+    if cmp -s "$2" "$1/sspc-requirements.txt"; then
+        echo "install_deps: $1 up to date ($2)"
+        return
+    fi
+    echo "install_deps: making $1 from $2 ($3)"
+    rm -rf "$1"
+    /usr/bin/python3 -m venv --system-site-packages "$1"
+    "$1/bin/python" -m pip install --quiet --disable-pip-version-check -r "$2"
+    cp "$2" "$1/sspc-requirements.txt"
+}
+make_venv .venv scripts/venv-requirements.txt "official Blender 4.5 as bpy: ~370 MB"
+if [ "$blender_5" = 1 ]; then
+    make_venv .venv-blender5 scripts/venv-blender5-requirements.txt \
+        "official Blender 5.0 as bpy: ~380 MB"
 fi
-echo "install_deps: making .venv from $requirements (official Blender as bpy: ~370 MB)"
-rm -rf .venv
-/usr/bin/python3 -m venv --system-site-packages .venv
-.venv/bin/python -m pip install --quiet --disable-pip-version-check -r "$requirements"
-cp "$requirements" .venv/sspc-requirements.txt

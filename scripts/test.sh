@@ -6,7 +6,7 @@
 # there. Exits non-zero on any failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/install_deps.sh
+scripts/install_deps.sh --blender-5
 scripts/build.sh
 scripts/lint.sh
 (cd build && ctest --output-on-failure --parallel 2 --no-tests=error)

@@ -47,16 +47,18 @@ if(TARGET sspc_cli)
     add_subdirectory(end_to_end)
 endif()
 
+# The project's .venv (scripts/install_deps.sh): official Blender as the bpy module, pyoidn.
+set(SSPC_BPY_PYTHON ${PROJECT_SOURCE_DIR}/.venv/bin/python CACHE FILEPATH
+    "A Python with bpy (Blender as a module) and pyoidn: the add-on's and sspc.oidn's tests")
+
 # The Python module (only when bindings/ was built).
 if(TARGET sspc_python)
     add_subdirectory(python)
 endif()
 
 # The Blender add-on's tests: where a Blender (the executable, or official Blender as the bpy
-# module in the project's .venv, made by scripts/install_deps.sh) and the Python module are.
+# module in the project's .venv) and the Python module are.
 find_program(SSPC_BLENDER_EXECUTABLE blender)
-set(SSPC_BPY_PYTHON ${PROJECT_SOURCE_DIR}/.venv/bin/python CACHE FILEPATH
-    "A Python that imports bpy (official Blender as a module) for the add-on's bpy tests")
 if(TARGET sspc_python)
     add_subdirectory(blender)
 endif()

@@ -2,7 +2,9 @@
 // The reference-free error estimate and the safety net built on it (error_estimate.hpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 #include <vector>
 
 #include "error_estimate.hpp"
@@ -135,7 +137,7 @@ TEST(SafetyNet, IsNeverEstimatedWorseThanTheDenoisedImageOnAnyTile) {
     }
     const int tile = 16;
     const std::vector<float> w =
-        safety_net_weights(ga.data(), gb.data(), h.a, h.b, h.relative, tile);
+        safety_net(ga.data(), gb.data(), h.a, h.b, h.relative, tile).weights;
     ASSERT_EQ(w.size(), size_t(5 * 4));
     std::vector<float> blended_a = ga, blended_b = gb;
     apply_safety_net(blended_a.data(), h.a, w, tile);
@@ -162,14 +164,87 @@ TEST(SafetyNet, KeepsAGoodCorrectionAndDropsABadOne) {
     const std::vector<float> truth = planar(f.truth);
     std::vector<float> garbage = planar(f.denoised[0]);
     for (float& v : garbage) v += 30.0f;
-    for (float alpha : safety_net_weights(truth.data(), truth.data(), h.a, h.b, h.relative, 16))
-        EXPECT_GT(alpha, 0.8f);
-    for (float alpha : safety_net_weights(garbage.data(), garbage.data(), h.a, h.b, h.relative, 16))
-        EXPECT_LT(alpha, 0.02f);
+    const SafetyNet good = safety_net(truth.data(), truth.data(), h.a, h.b, h.relative, 16);
+    EXPECT_FALSE(good.whole_frame_denoised);
+    for (float alpha : good.weights) EXPECT_GT(alpha, 0.8f);
+    const SafetyNet bad = safety_net(garbage.data(), garbage.data(), h.a, h.b, h.relative, 16);
+    EXPECT_TRUE(bad.whole_frame_denoised);
+    for (float alpha : bad.weights) EXPECT_EQ(alpha, 0.0f);
     // Where the correction changed nothing there is nothing to choose: keep it.
     const std::vector<float> za = planar(f.denoised[0]), zb = planar(f.denoised[1]);
-    for (float alpha : safety_net_weights(za.data(), zb.data(), h.a, h.b, h.relative, 16))
-        EXPECT_EQ(alpha, 1.0f);
+    const SafetyNet same = safety_net(za.data(), zb.data(), h.a, h.b, h.relative, 16);
+    EXPECT_FALSE(same.whole_frame_denoised);
+    for (float alpha : same.weights) EXPECT_EQ(alpha, 1.0f);
+}
+
+// True relMSE of tile t (of `tile`^2 pixels) of the average of two planar halves.
+double tile_relmse(const KnownFrame& f, const std::vector<float>& a, const std::vector<float>& b,
+                   int tile, int t) {
+    const size_t n = size_t(f.width) * f.height;
+    const int tx = (f.width + tile - 1) / tile;
+    const int x0 = (t % tx) * tile, y0 = (t / tx) * tile;
+    double sum = 0.0;
+    int count = 0;
+    for (int y = y0; y < std::min(f.height, y0 + tile); ++y)
+        for (int x = x0; x < std::min(f.width, x0 + tile); ++x) {
+            const size_t i = size_t(y) * f.width + x;
+            double m = 0.0;
+            for (int c = 0; c < 3; ++c) m += f.truth[3 * i + c] / 3.0;
+            for (int c = 0; c < 3; ++c) {
+                const double v = 0.5 * (a[c * n + i] + b[c * n + i]) - f.truth[3 * i + c];
+                sum += v * v / (m * m + 1e-2), ++count;
+            }
+        }
+    return sum / count;
+}
+
+TEST(SafetyNet, ASampleBothHalvesShareDoesNotKeepACorrectionThatCopiesTheNoise) {
+    // A correction that is perfect but on one tile, where it copies each half's noisy image.
+    // In that tile both halves have a firefly at the same pixel (a bright path both seeds
+    // happened to find, which the reference does not have): against the other half's
+    // uncapped noisy image, copying it looks thousands of times better than the denoised
+    // image there, and outweighs the noise copied over the rest of the tile. (Against the
+    // capped one the copied firefly is so wrong that the whole frame goes back.)
+    KnownFrame f(64, 64, 0.5f, 11, /*noise_free_denoiser=*/true);
+    const int tile = 16, bad_tile = 5;  // tile (1, 1)
+    const size_t n = size_t(f.width) * f.height, firefly = 20 * size_t(f.width) + 21;
+    for (int h = 0; h < 2; ++h)  // a denoiser 20 % too bright: a correction has much to win
+        for (size_t i = 0; i < 3 * n; ++i) f.denoised[h][i] = 1.2f * f.truth[i];
+    for (int h = 0; h < 2; ++h)
+        for (int c = 0; c < 3; ++c) f.noisy[h][3 * firefly + c] = 400.0f + 20.0f * float(h);
+    std::vector<float> ga = planar(f.truth), gb = planar(f.truth);
+    const std::vector<float> ya = planar(f.noisy[0]), yb = planar(f.noisy[1]);
+    for (int y = 16; y < 32; ++y)
+        for (int x = 16; x < 32; ++x)
+            for (int c = 0; c < 3; ++c) {
+                const size_t i = c * n + size_t(y) * f.width + x;
+                ga[i] = ya[i], gb[i] = yb[i];
+            }
+    const Halves h(f);
+    const SafetyNet net = safety_net(ga.data(), gb.data(), h.a, h.b, h.relative, tile);
+    EXPECT_LT(net.weights[bad_tile], 0.05f);
+    std::vector<float> blended_a = ga, blended_b = gb;
+    apply_safety_net(blended_a.data(), h.a, net.weights, tile);
+    apply_safety_net(blended_b.data(), h.b, net.weights, tile);
+    const std::vector<float> za = planar(f.denoised[0]), zb = planar(f.denoised[1]);
+    EXPECT_LE(tile_relmse(f, blended_a, blended_b, tile, bad_tile),
+              tile_relmse(f, za, zb, tile, bad_tile));
+}
+
+TEST(SafetyNet, AFrameTheCorrectionDoesNotClearlyImproveGoesBackWhole) {
+    // A correction that differs from the denoised image by a little independent noise of its
+    // own: some tiles' estimates favour it by chance, but over the frame the estimate cannot
+    // tell it better, so every tile gets the denoised image.
+    const KnownFrame f(96, 96, 0.5f, 12, /*noise_free_denoiser=*/true);
+    std::vector<float> ga = planar(f.denoised[0]), gb = planar(f.denoised[1]);
+    std::mt19937 rng(3);
+    std::normal_distribution<float> jitter(0.0f, 0.02f);
+    for (float& v : ga) v *= 1.0f + jitter(rng);
+    for (float& v : gb) v *= 1.0f + jitter(rng);
+    const Halves h(f);
+    const SafetyNet net = safety_net(ga.data(), gb.data(), h.a, h.b, h.relative, 16);
+    EXPECT_TRUE(net.whole_frame_denoised);
+    for (float alpha : net.weights) EXPECT_EQ(alpha, 0.0f);
 }
 
 }  // namespace

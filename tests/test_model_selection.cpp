@@ -136,8 +136,8 @@ TEST(SafetyNetOption, OutputIsNeverEstimatedWorseThanTheDenoisedImage) {
     EXPECT_EQ(rep.safety_net_tiles, 36);
     EXPECT_LE(rep.estimates.output, rep.estimates.denoised + 1e-9);
     EXPECT_LE(rep.estimates.output, rep.estimates.corrected + 1e-9);
-    EXPECT_GE(rep.safety_net_weight, 0.0);
-    EXPECT_LE(rep.safety_net_weight, 1.0);
+    EXPECT_GE(rep.safety_net_denoised_share, 0.0);
+    EXPECT_LE(rep.safety_net_denoised_share, 1.0);
 }
 
 TEST(Features, LeavingOutAFeatureShrinksTheModel) {

@@ -1,9 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // sspc.correct_files(): the `sspc` command's whole file route (Blender multilayer EXRs in, the
 // seed A file plus the SSPC pass out, written atomically) run in-process.
+#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
 #include <cstdio>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,7 +26,7 @@ namespace {
 
 constexpr const char* kDoc =
     R"doc(correct_files(seed_a, seed_b, output, *, preset="paper", options=None, progress=None,
-              **overrides) -> report
+              denoiser=None, **overrides) -> report
 
 Runs the `sspc` command's file route in-process: reads the two seed files (Blender
 multilayer EXRs), picks the passes by the same rules, corrects, and writes `output` (every
@@ -42,9 +45,16 @@ Flags take True/False, paths str or os.PathLike; None leaves a field unset.
 
 progress(fraction, stage) works as for correct() (fraction of the whole run).
 
+denoiser(noisy, albedo, normal) -> H x W x 3 array, if given, makes the denoised images from
+the noisy ones (each H x W x 3 float32, scene-linear; albedo and normal None when the frame
+has none) instead of reading them, for seeds no denoiser has seen; it is called for each half
+of each view layer, on the calling thread, and what it raises ends the run and is raised.
+sspc.oidn.denoise is OpenImageDenoise as Cycles runs it.
+
 Returns the run's report as a dict (the --report document: "sspc_version", "output",
 "view_layers": [the engine report of each layer plus "view_layer", "inputs" and, with
-reference=, "metrics"]) plus "notes": the command's notes, e.g. which view layer was chosen.
+reference=, "metrics"]) plus "notes": the command's notes, e.g. which view layer was chosen,
+and with reference= "metrics_table": the table the command prints on stdout.
 
 Raises TypeError for unknown keywords and wrong types, ValueError for bad option values and
 inconsistent arguments, OSError for unreadable, unsuitable or unwritable files (the
@@ -97,6 +107,71 @@ std::string known_names() {
     return list;
 }
 
+// correct_files(denoiser=f): f(noisy, albedo, normal) -> H x W x 3 array, called with the GIL
+// held on the thread that called correct_files(), for each half of each view layer. What it
+// raises ends the run and is raised again by rethrow_pending().
+class DenoiserBridge {
+  public:
+    explicit DenoiserBridge(py::object callable)
+        : callable_(new py::object(std::move(callable)), [](py::object* o) {
+              py::gil_scoped_acquire gil;
+              delete o;
+          }) {}
+
+    file_route::ExternalDenoiser denoiser() {
+        file_route::ExternalDenoiser d;
+        const py::object& f = *callable_;
+        d.name = py::str(py::getattr(f, "__module__", py::str("")));
+        const std::string qualname = py::str(py::getattr(f, "__qualname__", py::str(py::repr(f))));
+        d.name = (d.name.empty() || d.name == "__main__" ? "" : d.name + ".") + qualname;
+        if (py::hasattr(f, "denoiser_name")) d.name = py::str(f.attr("denoiser_name"));
+        d.run = [callable = callable_, pending = pending_](const file_route::DenoiserImages& im) {
+            return call(*callable, *pending, im);
+        };
+        return d;
+    }
+
+    void rethrow_pending() {
+        if (*pending_) {
+            py::error_already_set e = std::move(**pending_);
+            pending_->reset();
+            throw e;
+        }
+    }
+
+  private:
+    static std::string call(const py::object& f, std::optional<py::error_already_set>& pending,
+                            const file_route::DenoiserImages& im) {
+        py::gil_scoped_acquire gil;
+        const std::vector<py::ssize_t> shape = {im.height, im.width, 3};
+        auto image = [&](const float* p) -> py::object {
+            return p ? py::object(py::array_t<float>(shape, p)) : py::object(py::none());
+        };
+        try {
+            py::array_t<float, py::array::c_style | py::array::forcecast> out =
+                f(image(im.noisy), image(im.albedo), image(im.normal));
+            if (out.ndim() != 3 || out.shape(0) != im.height || out.shape(1) != im.width ||
+                out.shape(2) < 3)
+                return "it returned an array of shape " +
+                       std::string(py::str(py::object(out.attr("shape")))) + ", not (" +
+                       std::to_string(im.height) + ", " + std::to_string(im.width) + ", 3)";
+            const float* src = out.data();
+            const size_t channels = size_t(out.shape(2)), pixels = size_t(im.width) * im.height;
+            for (size_t i = 0; i < pixels; ++i)
+                for (size_t c = 0; c < 3; ++c) im.output[3 * i + c] = src[channels * i + c];
+            return {};
+        } catch (py::error_already_set& e) {
+            std::string what = e.what();
+            pending.emplace(std::move(e));
+            return "it raised " + what;
+        }
+    }
+
+    std::shared_ptr<py::object> callable_;
+    std::shared_ptr<std::optional<py::error_already_set>> pending_ =
+        std::make_shared<std::optional<py::error_already_set>>();
+};
+
 // The request of one call: engine options as correct() reads them, then every other keyword
 // as the request field or separate file it names. None leaves a field unset.
 file_route::FileRequest request_of(const py::object& seed_a, const py::object& seed_b,
@@ -130,9 +205,14 @@ file_route::FileRequest request_of(const py::object& seed_a, const py::object& s
 
 py::dict correct_files(const py::object& seed_a, const py::object& seed_b, const py::object& output,
                        const std::string& preset, const py::object& options_obj,
-                       const py::object& progress, const py::kwargs& kwargs) {
-    const file_route::FileRequest request =
+                       const py::object& progress, const py::object& denoiser,
+                       const py::kwargs& kwargs) {
+    file_route::FileRequest request =
         request_of(seed_a, seed_b, output, preset, options_obj, kwargs);
+    if (!denoiser.is_none() && !PyCallable_Check(denoiser.ptr()))
+        throw py::type_error("denoiser must be a callable (got " + type_name(denoiser) + ")");
+    std::optional<DenoiserBridge> denoiser_bridge;
+    if (!denoiser.is_none()) request.denoiser = denoiser_bridge.emplace(denoiser).denoiser();
     std::vector<std::string> notes;
     ProgressBridge bridge(progress);
     file_route::RunHooks hooks;
@@ -145,6 +225,7 @@ py::dict correct_files(const py::object& seed_a, const py::object& seed_b, const
         result = file_route::run_sspc(request, hooks);
     }
     bridge.rethrow_pending();
+    if (denoiser_bridge) denoiser_bridge->rethrow_pending();
     if (result.cancelled || bridge.cancelled())
         throw CancelledError("cancelled by the progress callback; nothing written");
     if (result.exit_code == file_route::kExitUsage) throw py::value_error(result.error);
@@ -153,6 +234,7 @@ py::dict correct_files(const py::object& seed_a, const py::object& seed_b, const
     py::list note_list;
     for (const std::string& n : notes) note_list.append(n);
     report["notes"] = note_list;
+    if (!result.metrics_text.empty()) report["metrics_table"] = result.metrics_text;
     return report;
 }
 
@@ -181,7 +263,7 @@ The keyword arguments of correct_files() besides the options and the separate fi
 name with dashes.)doc");
     m.def("correct_files", &correct_files, py::arg("seed_a"), py::arg("seed_b"), py::arg("output"),
           py::kw_only(), py::arg("preset") = "paper", py::arg("options") = py::none(),
-          py::arg("progress") = py::none(), kDoc);
+          py::arg("progress") = py::none(), py::arg("denoiser") = py::none(), kDoc);
 }
 
 }  // namespace sspc::python

@@ -216,19 +216,24 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
     est.corrected = trained.estimate;
     est.held_out = trained.held_out;
     if (options.safety_net) {
-        const std::vector<float> w =
-            safety_net_weights(trained.corrected_a.data(), trained.corrected_b.data(), frame.a,
-                               frame.b, frame.relative, options.safety_tile);
-        apply_safety_net(trained.corrected_a.data(), frame.a, w, options.safety_tile);
-        apply_safety_net(trained.corrected_b.data(), frame.b, w, options.safety_tile);
-        report.safety_net_tiles = int(w.size());
-        double sum = 0.0;
-        for (float alpha : w) {
-            sum += alpha;
+        const int tile = options.safety_tile;
+        const SafetyNet net = safety_net(trained.corrected_a.data(), trained.corrected_b.data(),
+                                         frame.a, frame.b, frame.relative, tile);
+        apply_safety_net(trained.corrected_a.data(), frame.a, net.weights, tile);
+        apply_safety_net(trained.corrected_b.data(), frame.b, net.weights, tile);
+        report.safety_net_tiles = int(net.weights.size());
+        report.safety_net_whole_frame = net.whole_frame_denoised;
+        const int tiles_x = (width + tile - 1) / tile;
+        double denoised_pixels = 0.0;
+        for (size_t t = 0; t < net.weights.size(); ++t) {
+            const float alpha = net.weights[t];
             report.safety_net_corrected += alpha == 1.0f;
             report.safety_net_denoised += alpha == 0.0f;
+            const int x0 = int(t % size_t(tiles_x)) * tile, y0 = int(t / size_t(tiles_x)) * tile;
+            denoised_pixels += (1.0 - alpha) * double(std::min(tile, width - x0)) *
+                               double(std::min(tile, height - y0));
         }
-        report.safety_net_weight = w.empty() ? 1.0 : sum / double(w.size());
+        report.safety_net_denoised_share = denoised_pixels / (double(width) * height);
         est.output = estimate_halves(frame, trained.corrected_a, trained.corrected_b);
     } else {
         est.output = est.corrected;

@@ -2,6 +2,7 @@
 #include "error_estimate.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 
 namespace sspc {
@@ -10,22 +11,27 @@ namespace {
 
 constexpr float kDenominatorFloor = 1e-2f;  // as in the relMSE and the training loss
 
-}  // namespace
+// The safety net's cap on the other half's noisy image, per pixel and channel:
+// kTargetCap (d + kCapOffset), d the smoothed denoised brightness, the offset the relMSE
+// floor's square root. See safety_net() for why; the figures behind 4 are in RESULTS.md
+// ("The safety net against an OIDN input").
+constexpr float kTargetCap = 4.0f;
+constexpr float kCapOffset = 0.1f;
+// The whole frame stays corrected only where its estimated gain over the denoised image is
+// more than this many standard errors of the estimate.
+constexpr double kFrameMargin = 1.0;
 
-// Per pixel 1 / (3 (d^2 + 1e-2)), d the 5x5 box mean (edges replicated) of mean_rgb(z_bar),
-// z_bar = (z_A + z_B) / 2: the per-channel relMSE weight, with the denoised images standing
-// in for the reference. It is the same for both halves on purpose: a firefly in y_A brightens
-// z_A, and a weight from z_A alone would then shrink that half's terms but not the other's,
-// biasing the estimate upwards on every firefly. The box mean is there because single pixels
-// of z_bar are a poor stand-in for the reference's brightness: a strong denoiser turns a
-// firefly into a bright blob the reference does not have (dividing by it hid the blob's
-// error), and misses highlights the reference has; the plain z_bar weight made the safety net
-// keep such blobs (RESULTS.md, "Figures behind constants of the code").
-std::vector<float> relative_weights(const HalfFrame& a, const HalfFrame& b) {
+// d per pixel: the 5x5 box mean (edges replicated) of mean_rgb(z_bar), z_bar = (z_A + z_B) / 2.
+// The box mean is there because single pixels of z_bar are a poor stand-in for the reference's
+// brightness: a strong denoiser turns a firefly into a bright blob the reference does not
+// have (dividing by it hid the blob's error), and misses highlights the reference has; the
+// plain z_bar weight made the safety net keep such blobs (RESULTS.md, "Figures behind
+// constants of the code").
+std::vector<float> smoothed_denoised(const HalfFrame& a, const HalfFrame& b) {
     constexpr int kRadius = 2;
     const int w = a.width(), h = a.height();
     // mean_rgb(z_bar), then a separable box sum: rows, then columns, each in a fixed order.
-    std::vector<float> mean(size_t(w) * h), rows(mean.size()), weights(mean.size());
+    std::vector<float> mean(size_t(w) * h), rows(mean.size()), d(mean.size());
 #pragma omp parallel for schedule(static)
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
@@ -49,9 +55,20 @@ std::vector<float> relative_weights(const HalfFrame& a, const HalfFrame& b) {
             float sum = 0.0f;
             for (int dy = -kRadius; dy <= kRadius; ++dy)
                 sum += rows[size_t(std::clamp(y + dy, 0, h - 1)) * w + x];
-            const float d = sum / kArea;
-            weights[size_t(y) * w + x] = 1.0f / (3.0f * (d * d + kDenominatorFloor));
+            d[size_t(y) * w + x] = sum / kArea;
         }
+    return d;
+}
+
+}  // namespace
+
+// Per pixel 1 / (3 (d^2 + 1e-2)): the per-channel relMSE weight, with the denoised images
+// standing in for the reference. It is the same for both halves on purpose: a firefly in y_A
+// brightens z_A, and a weight from z_A alone would then shrink that half's terms but not the
+// other's, biasing the estimate upwards on every firefly.
+std::vector<float> relative_weights(const HalfFrame& a, const HalfFrame& b) {
+    std::vector<float> weights = smoothed_denoised(a, b);
+    for (float& d : weights) d = 1.0f / (3.0f * (d * d + kDenominatorFloor));
     return weights;
 }
 
@@ -103,38 +120,73 @@ double masked_mean(const std::vector<float>& map, const std::vector<unsigned cha
     return count ? sum / double(count) : 0.0;
 }
 
-std::vector<float> safety_net_weights(const float* corrected_a, const float* corrected_b,
-                                      const HalfFrame& a, const HalfFrame& b,
-                                      const std::vector<float>& relative, int tile) {
+// The estimate compares g and z against y_o, the other half's noisy image, so one pixel where
+// y_o has a firefly decides a tile, or the frame: a bright sample both halves happen to share
+// makes a correction that copies it look right, one in y_o alone makes any change look right
+// or wrong by chance. The net therefore reads y_o capped (kTargetCap): it can then no longer
+// see a denoiser that darkened a true highlight, which only makes it keep the denoised image
+// more often, the safe side. Over the frame, the correction is kept only when the estimate says
+// it is better than the denoised image by more than kFrameMargin of its standard error, its
+// noise being y_o's variance (estimated per pixel as (y_h - y_o)^2 / 2): against a denoiser as
+// good as OIDN the tiles' choices are otherwise mostly noise.
+SafetyNet safety_net(const float* corrected_a, const float* corrected_b, const HalfFrame& a,
+                     const HalfFrame& b, const std::vector<float>& relative, int tile) {
     const int w = a.width(), h = a.height();
     const int tx = (w + tile - 1) / tile, ty = (h + tile - 1) / tile;
     const size_t plane = size_t(w) * h;
-    std::vector<float> weights(size_t(tx) * ty);
-    // Estimated error of alpha g + (1 - alpha) z against y_o, up to a constant:
-    // sum (z - y_o + alpha (g - z))^2 / d, minimal at alpha = sum (z - y_o)(z - g) / d over
-    // sum (g - z)^2 / d.
+    std::vector<float> cap = smoothed_denoised(a, b);
+    for (float& d : cap) d = kTargetCap * (d + kCapOffset);
+    // Per pixel and channel of half h, with y_o capped: the terms of the tile's alpha,
+    // sum (y_o - z)(g - z) / d over sum (g - z)^2 / d (the minimiser of the estimated error of
+    // alpha g + (1 - alpha) z, up to a constant), and of the whole frame's estimated gain
+    // sum ((z - y_o)^2 - (g - y_o)^2) / d and its variance.
+    struct Terms {
+        double num = 0.0, den = 0.0, gain = 0.0, variance = 0.0;
+        void add(const Terms& t) {
+            num += t.num, den += t.den, gain += t.gain, variance += t.variance;
+        }
+    };
+    auto pixel_terms = [&](int x, int y) {
+        Terms t;
+        const size_t i = size_t(y) * w + x;
+        for (int half = 0; half < 2; ++half) {
+            const HalfFrame& self = half ? b : a;
+            const HalfFrame& other = half ? a : b;
+            const float* g = half ? corrected_b : corrected_a;
+            const double inv_d = relative[i];
+            for (int c = 0; c < 3; ++c) {
+                const double z = self.at(Plane(kDenoisedR + c), x, y)[0];
+                const double yo = std::min(other.at(Plane(kNoisyR + c), x, y)[0], cap[i]);
+                const double yh = std::min(self.at(Plane(kNoisyR + c), x, y)[0], cap[i]);
+                const double gz = g[c * plane + i] - z;
+                t.num += (yo - z) * gz * inv_d;
+                t.den += gz * gz * inv_d;
+                t.gain += gz * (2.0 * yo - g[c * plane + i] - z) * inv_d;
+                t.variance += 2.0 * gz * gz * inv_d * inv_d * (yh - yo) * (yh - yo);
+            }
+        }
+        return t;
+    };
+    std::vector<Terms> tiles(size_t(tx) * ty);
 #pragma omp parallel for schedule(static)
     for (int t = 0; t < tx * ty; ++t) {
         const int x0 = (t % tx) * tile, y0 = (t / tx) * tile;
-        double num = 0.0, den = 0.0;
         for (int y = y0; y < std::min(h, y0 + tile); ++y)
             for (int x = x0; x < std::min(w, x0 + tile); ++x)
-                for (int half = 0; half < 2; ++half) {
-                    const HalfFrame& self = half ? b : a;
-                    const HalfFrame& other = half ? a : b;
-                    const float* g = half ? corrected_b : corrected_a;
-                    const double inv_d = relative[size_t(y) * w + x];
-                    for (int c = 0; c < 3; ++c) {
-                        const double z = self.at(Plane(kDenoisedR + c), x, y)[0];
-                        const double yo = other.at(Plane(kNoisyR + c), x, y)[0];
-                        const double gz = g[c * plane + size_t(y) * w + x] - z;
-                        num += (yo - z) * gz * inv_d;
-                        den += gz * gz * inv_d;
-                    }
-                }
-        weights[size_t(t)] = den > 0.0 ? float(std::clamp(num / den, 0.0, 1.0)) : 1.0f;
+                tiles[size_t(t)].add(pixel_terms(x, y));
     }
-    return weights;
+    Terms frame;  // summed in tile order: the same bits whatever the thread count
+    for (const Terms& t : tiles) frame.add(t);
+    SafetyNet net;
+    net.weights.resize(tiles.size());
+    net.whole_frame_denoised =
+        frame.den > 0.0 && frame.gain <= kFrameMargin * std::sqrt(frame.variance);
+    for (size_t t = 0; t < tiles.size(); ++t)
+        net.weights[t] = net.whole_frame_denoised ? 0.0f
+                         : tiles[t].den > 0.0
+                             ? float(std::clamp(tiles[t].num / tiles[t].den, 0.0, 1.0))
+                             : 1.0f;
+    return net;
 }
 
 void apply_safety_net(float* corrected, const HalfFrame& half, const std::vector<float>& weights,

@@ -25,7 +25,7 @@ namespace sspc {
 
 /// The estimate's per-pixel weight 1 / (3 (d^2 + 1e-2)) for the frame's halves `a` and `b`
 /// (one plane of the image's size; the same for either order): what every estimate_error()
-/// and safety_net_weights() call of the frame takes as `relative`. Compute it once per frame.
+/// and safety_net() call of the frame takes as `relative`. Compute it once per frame.
 std::vector<float> relative_weights(const HalfFrame& a, const HalfFrame& b);
 
 /// Writes the per-pixel estimate e (summed over RGB, divided by 3) of the candidate image
@@ -43,16 +43,27 @@ void estimate_error(float* dst, HalfImage image, const HalfFrame& half, const Ha
 /// (nullptr: every pixel), summed in a fixed order. Returns 0 for an empty mask.
 double masked_mean(const std::vector<float>& map, const std::vector<unsigned char>* mask);
 
-/// Per-tile weights of the safety net: for each tile of `tile`² pixels (row-major, the last
-/// row and column may be smaller) the alpha in [0, 1] minimising the estimated error of
-/// alpha * g_h + (1 - alpha) * z_h summed over both halves h. `corrected_a`/`_b` are g_A and
-/// g_B (3 planes each). A tile where g equals z everywhere gets alpha 1.
-std::vector<float> safety_net_weights(const float* corrected_a, const float* corrected_b,
-                                      const HalfFrame& a, const HalfFrame& b,
-                                      const std::vector<float>& relative, int tile);
+/// The safety net's choice between the correction and the denoised image.
+struct SafetyNet {
+    /// Per tile of `tile`² pixels (row-major, the last row and column may be smaller): alpha
+    /// in [0, 1], the output being alpha * g_h + (1 - alpha) * z_h.
+    std::vector<float> weights;
+    /// The correction was not estimated clearly better than the denoised image over the
+    /// whole frame, so every weight is 0.
+    bool whole_frame_denoised = false;
+};
+
+/// The safety net for the corrected halves `corrected_a`/`_b` (g_A and g_B, 3 planes each):
+/// per tile the alpha minimising the estimated error of alpha * g_h + (1 - alpha) * z_h
+/// summed over both halves, each estimate against the other half's noisy image capped at a
+/// few times the local denoised brightness; and all alphas 0 when the whole frame's estimated
+/// gain is within the estimate's noise (error_estimate.cpp says why). A tile where g equals z
+/// everywhere gets alpha 1.
+SafetyNet safety_net(const float* corrected_a, const float* corrected_b, const HalfFrame& a,
+                     const HalfFrame& b, const std::vector<float>& relative, int tile);
 
 /// Replaces `corrected` (3 planes of half h) by alpha * g_h + (1 - alpha) * z_h, alpha from
-/// `weights` (safety_net_weights' tiles).
+/// `weights` (SafetyNet::weights).
 void apply_safety_net(float* corrected, const HalfFrame& half, const std::vector<float>& weights,
                       int tile);
 

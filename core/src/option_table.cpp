@@ -73,7 +73,7 @@ const std::vector<Row>& rows() {
             "(0: never)"),
         row("safety_net", &Options::safety_net, 0, 0,
             "blend each tile back towards the denoised image where that lowers the estimated "
-            "error"),
+            "error, and the whole frame where the correction is not estimated clearly better"),
         row("safety_tile", &Options::safety_tile, 1, 1024, "tile side of the safety net"),
         row("auto_select", &Options::auto_select, 0, 0,
             "choose window, network size and features per frame by the held-out estimate"),

@@ -18,6 +18,8 @@ struct PresetEntry {
 // Chosen from the trade study in benchmarks/RESULTS.md. Both train on a patch grid of stride
 // 128 (a quarter of the paper's patches per epoch), which costs little accuracy there, and
 // fewer epochs over fewer patches also overfit the noisy targets less at low sample counts.
+// Both keep the safety net: without it they made frames they were not tuned on worse than
+// the denoised input (RESULTS.md, "The safety net against an OIDN input").
 Options fast_options() {
     Options o;
     o.preset = "fast";
@@ -25,6 +27,7 @@ Options fast_options() {
     o.window = 11;
     o.hidden_layers = 4;
     o.patch_stride = 128;
+    o.safety_net = true;
     return o;
 }
 Options balanced_options() {
@@ -32,6 +35,7 @@ Options balanced_options() {
     o.preset = "balanced";
     o.window = 13;
     o.patch_stride = 128;
+    o.safety_net = true;
     return o;
 }
 Options paper_options() { return Options{}; }
@@ -57,11 +61,18 @@ Options auto_options() {
 }
 
 const PresetEntry kPresets[] = {
-    {"fast", "5 epochs, 11x11 window, 4 hidden layers, patch stride 128: a quick correction",
+    {"fast",
+     "5 epochs, 11x11 window, 4 hidden layers, patch stride 128, safety net: a quick "
+     "correction",
      fast_options},
-    {"balanced", "20 epochs, 13x13 window, patch stride 128: near paper's accuracy, ~4x faster",
+    {"balanced",
+     "20 epochs, 13x13 window, patch stride 128, safety net: near paper's accuracy, ~4x "
+     "faster",
      balanced_options},
-    {"paper", "every official default (20 epochs, 19x19 window, 8x16 network)", paper_options},
+    {"paper",
+     "every official default (20 epochs, 19x19 window, 8x16 network, no safety net: can be "
+     "worse than the denoised input, as the official algorithm)",
+     paper_options},
     {"auto",
      "per frame, picks features, window and network size by a reference-free held-out error "
      "estimate, refits that model on the whole frame and blends back to the denoised image "

@@ -56,7 +56,8 @@ Record Report::to_record() const {
                                .set("tiles", safety_net_tiles)
                                .set("corrected", safety_net_corrected)
                                .set("denoised", safety_net_denoised)
-                               .set("mean_weight", safety_net_weight))
+                               .set("denoised_share", safety_net_denoised_share)
+                               .set("whole_frame_denoised", safety_net_whole_frame))
         .set("selection", selection)
         .set("candidates", candidate_list);
 }

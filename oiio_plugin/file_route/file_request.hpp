@@ -12,6 +12,7 @@
 #include <variant>
 #include <vector>
 
+#include "external_denoiser.hpp"
 #include "sspc/buffer_kind.hpp"
 #include "sspc/oiio/image_size_limit.hpp"
 #include "sspc/options.hpp"
@@ -27,6 +28,9 @@ struct FileRequest {
     /// file, by Blender's rules).
     std::array<std::array<std::string, kBufferKinds>, 2> separate;
     sspc::Options options;  ///< the preset with every override applied
+    /// When set, the denoised images are made by it from the noisy ones, not read (the
+    /// Python module's correct_files(denoiser=...); the command line has none).
+    ExternalDenoiser denoiser;
 
     // The fields of request_fields(), by section.
     std::string output;  ///< General

@@ -8,6 +8,7 @@
 #include "sspc/oiio/blender_passes.hpp"
 #include "sspc/oiio/channel_selection.hpp"
 #include "sspc/oiio/exr_header_check.hpp"
+#include "sspc/oiio/exr_parts.hpp"
 #include "sspc/oiio/image_size_limit.hpp"
 
 namespace sspc::file_route {
@@ -66,8 +67,9 @@ bool read_exr_header(const std::string& filename, std::int64_t max_pixels, OIIO:
                 "); sspc reads Blender multilayer EXRs (other formats: --noisy-a etc.)";
         return false;
     }
-    spec = in->spec();
-    if (error = unsupported_layout(*in, filename); !error.empty()) return false;
+    oiio::FileParts file;
+    if (!oiio::read_file_parts(*in, filename, file, error)) return false;
+    spec = file.spec;
     error = oiio::oversized_image(spec, filename, max_pixels, spec.pixel_bytes(true));
     return error.empty();
 }
@@ -92,13 +94,19 @@ bool resolve_seed_passes(const FileRequest& r, const OIIO::ImageSpec& spec, Half
             error = buffer_name(h, k) + " is given but " + switch_text(k) + " is off";
             return false;
         }
+    if (r.denoiser && !r.separate_file(h, BufferKind::Denoised).empty()) {
+        error = buffer_name(h, BufferKind::Denoised) + " is given but so is a denoiser (" +
+                r.denoiser.name + ")";
+        return false;
+    }
     if (r.seeds.size() != 2) return true;
     oiio::PassRequest request;
     request.noisy_pass = r.noisy_pass;
     request.denoised_pass = r.denoised_pass;
     request.visibility_pass = r.visibility_pass;
     for (BufferKind k : kAllBufferKinds)
-        request.wanted[size_t(k)] = wanted(r, k) && r.separate_file(h, k).empty();
+        request.wanted[size_t(k)] = wanted(r, k) && r.separate_file(h, k).empty() &&
+                                    !(k == BufferKind::Denoised && r.denoiser);
     return oiio::resolve_passes(spec, r.seeds[size_t(h)], view_layer, request, passes, error);
 }
 
@@ -153,7 +161,7 @@ std::string missing_buffer(const FileRequest& r, const LayerInputs& in) {
     if (r.seeds.size() != 2)
         for (BufferKind k : {BufferKind::Noisy, BufferKind::Denoised})
             for (Half h : kBothHalves)
-                if (!in.has(h, k))
+                if (!in.has(h, k) && !(k == BufferKind::Denoised && r.denoiser))
                     return command_line_flag(buffer_name(h, k)) + " is needed without seed files";
     return {};
 }

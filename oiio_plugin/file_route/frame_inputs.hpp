@@ -36,9 +36,10 @@ struct LayerInputs {
     oiio::PassBuffers half(Half half) const;
 };
 
-/// Opens `filename` and checks it can be a seed or reference file: readable, OpenEXR, one
-/// part, not deep, a data window of at most `max_pixels` pixels (image_size_limit.hpp).
-/// Returns false with `error` naming the file ("x.png: not an OpenEXR file (png)").
+/// Opens `filename` and checks it can be a seed or reference file: readable, OpenEXR, not
+/// deep, a data window of at most `max_pixels` pixels (image_size_limit.hpp). `spec` gets the
+/// channels of all its parts (exr_parts.hpp). Returns false with `error` naming the file
+/// ("x.png: not an OpenEXR file (png)").
 bool read_exr_header(const std::string& filename, std::int64_t max_pixels, OIIO::ImageSpec& spec,
                      std::string& error);
 

@@ -14,6 +14,7 @@
 #include "atomic_output_file.hpp"
 #include "checked_output_proxy.hpp"
 #include "corrected_output.hpp"
+#include "external_denoiser.hpp"
 #include "frame_inputs.hpp"
 #include "interrupt_guard.hpp"
 #include "layer_outcome.hpp"
@@ -25,6 +26,7 @@
 #include "run_report.hpp"
 #include "sspc/oiio/blender_passes.hpp"
 #include "sspc/oiio/channel_selection.hpp"
+#include "sspc/oiio/exr_parts.hpp"
 #include "sspc/oiio/float_planes.hpp"
 #include "sspc/oiio/post_correct.hpp"
 #include "sspc/sspc.hpp"
@@ -95,9 +97,15 @@ std::string estimate_text(const sspc::Report& r) {
                   e.held_out ? "held out" : "in-sample, optimistic for the correction", e.noisy,
                   e.denoised, e.corrected, e.output);
     std::string s = text;
-    if (r.safety_net_tiles > 0)
+    if (r.safety_net_whole_frame) {
+        s += "; safety net: the whole frame back to the denoised image (the correction was not "
+             "estimated clearly better)";
+    } else if (r.safety_net_tiles > 0) {
+        std::snprintf(text, sizeof text, " (%.0f %% of the frame)",
+                      100.0 * r.safety_net_denoised_share);
         s += "; safety net: " + std::to_string(r.safety_net_denoised) + " of " +
-             std::to_string(r.safety_net_tiles) + " tiles back to the denoised image";
+             std::to_string(r.safety_net_tiles) + " tiles back to the denoised image" + text;
+    }
     return s;
 }
 
@@ -214,7 +222,9 @@ std::string read_headers(Run& run) {
     if (!r.reference.empty()) {
         std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(r.reference);
         if (!in) return r.reference + ": cannot read: " + OIIO::geterror();
-        run.reference_spec = in->spec();
+        oiio::FileParts file;
+        if (!oiio::read_file_parts(*in, r.reference, file, error)) return error;
+        run.reference_spec = file.spec;
         if (std::string m =
                 window_mismatch(run.reference_spec, r.reference, run.base.spec, run.base_name);
             !m.empty())
@@ -243,6 +253,18 @@ std::string read_headers(Run& run) {
             note(run, "correcting view layer '" + all[0] + "' of " + join(all) +
                           " (--view-layer NAME or all chooses)");
     }
+    return {};
+}
+
+// The denoised images of layer i made by the request's denoiser from its scene-linear inputs.
+std::string denoise_layer(Run& run, size_t i) {
+    LayerInputs& in = run.inputs[i];
+    std::string error;
+    if (!run.keep_going(0.0f, "denoising")) return "cancelled";
+    if (!run_external_denoiser(run.request.denoiser, in, error)) return error;
+    for (Half h : kBothHalves)
+        detail(run, layer_label(run.layers[i]) + ": " + buffer_name(h, BufferKind::Denoised) +
+                        " = " + in.source(h, BufferKind::Denoised));
     return {};
 }
 
@@ -276,6 +298,8 @@ std::string load_inputs(Run& run) {
                 if (in.has(h, k))
                     if (std::string m = run.colour.to_linear(in.buffer(h, k)); !m.empty())
                         return in.source(h, k) + ": " + m;
+        if (r.denoiser)
+            if (std::string m = denoise_layer(run, i); !m.empty()) return m;
     }
     if (composite_users > 1)
         note(run, "warning: several view layers use Composite.Combined as their denoised image");
@@ -377,6 +401,11 @@ std::string correct_layer(Run& run, size_t i) {
 
 // Stage: the corrections, layer by layer.
 std::string correct_layers(Run& run) {
+    if (!run.request.options.safety_net)
+        note(run, "no safety net (preset " + run.request.options.preset +
+                      "): the output can be worse than the denoised input, as with the "
+                      "official algorithm; --safety-net keeps the denoised image where the "
+                      "correction is estimated worse");
     run.outcomes.resize(run.layers.size());
     for (size_t i = 0; i < run.layers.size(); ++i)
         if (std::string m = correct_layer(run, i); !m.empty()) return m;

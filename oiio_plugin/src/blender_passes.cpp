@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "sspc/oiio/exr_header_check.hpp"
+#include "sspc/oiio/exr_parts.hpp"
 #include "sspc/oiio/stop_asker.hpp"
 
 namespace sspc::oiio {
@@ -62,6 +63,18 @@ bool lookup_requested(const OIIO::ImageSpec& spec, std::string_view filename,
     error = std::string(filename) + ": no pass '" + relative + "' or '" + name + "' for " + option +
             " (have: " + join_passes(spec) + ")";
     return false;
+}
+
+// Blender names its ambient occlusion pass "AO" up to 4.5 and "Ambient Occlusion" from 5.0:
+// either name asks for the one the file has.
+std::string blender_pass_name(const OIIO::ImageSpec& spec, std::string_view layer,
+                              const std::string& name) {
+    static const std::string kAmbientOcclusion[] = {"AO", "Ambient Occlusion"};
+    for (int i = 0; i < 2; ++i)
+        if (name == kAmbientOcclusion[i] && !has_pass(spec, in_layer(layer, name)) &&
+            has_pass(spec, in_layer(layer, kAmbientOcclusion[1 - i])))
+            return kAmbientOcclusion[1 - i];
+    return name;
 }
 
 }  // namespace
@@ -202,8 +215,9 @@ bool resolve_passes(const OIIO::ImageSpec& spec, std::string_view filename,
         pass(kind) = full;
     }
     if (wanted(BufferKind::Visibility) && !request.visibility_pass.empty() &&
-        !lookup_requested(spec, filename, view_layer, request.visibility_pass, "--visibility-pass",
-                          pass(BufferKind::Visibility), error))
+        !lookup_requested(spec, filename, view_layer,
+                          blender_pass_name(spec, view_layer, request.visibility_pass),
+                          "--visibility-pass", pass(BufferKind::Visibility), error))
         return false;
     out = std::move(r);
     return true;
@@ -222,13 +236,26 @@ OIIO::ImageBuf load_pass(const std::string& filename, std::string_view full_pass
     }
     std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(filename);
     if (!in) return fail(OIIO::geterror());
-    const OIIO::ImageSpec spec = in->spec();
-    if (spec.deep) return fail("deep images are not supported");
-    const std::vector<int> channels = pass_channels(spec, full_pass);
-    if (channels.empty()) {
-        result.errorfmt("{}: no pass '{}' (have: {})", filename, full_pass, join_passes(spec));
+    FileParts file;
+    std::string layout_error;
+    if (!read_file_parts(*in, filename, file, layout_error)) {
+        result.errorfmt("{} (pass '{}')", layout_error, full_pass);
         return result;
     }
+    const std::vector<int> merged = pass_channels(file.spec, full_pass);
+    if (merged.empty()) {
+        result.errorfmt("{}: no pass '{}' (have: {})", filename, full_pass, join_passes(file.spec));
+        return result;
+    }
+    // A pass is read from its part: every channel of it must be in the same one.
+    const int part = file.part_of[size_t(merged[0])];
+    std::vector<int> channels;
+    for (int c : merged) {
+        if (file.part_of[size_t(c)] != part)
+            return fail("its channels are in several parts of the file");
+        channels.push_back(file.index_in_part[size_t(c)]);
+    }
+    const OIIO::ImageSpec& spec = file.parts[size_t(part)];
     const auto [lo, hi] = std::minmax_element(channels.begin(), channels.end());
     const int chbegin = *lo, chend = *hi + 1;
     // The channel range is read whole, then the pass's channels are copied out of it.
@@ -254,9 +281,9 @@ OIIO::ImageBuf load_pass(const std::string& filename, std::string_view full_pass
     try {
         OIIO::ImageBuf range(range_spec);
         StopAsker asker{keep_going};
-        const bool read = in->read_image(0, 0, chbegin, chend, OIIO::TypeFloat, range.localpixels(),
-                                         OIIO::AutoStride, OIIO::AutoStride, OIIO::AutoStride,
-                                         asker.callback(), &asker);
+        const bool read = in->read_image(part, 0, chbegin, chend, OIIO::TypeFloat,
+                                         range.localpixels(), OIIO::AutoStride, OIIO::AutoStride,
+                                         OIIO::AutoStride, asker.callback(), &asker);
         if (asker.stopped) return fail("cancelled");
         if (!read) {
             std::string why = in->geterror();

@@ -16,7 +16,7 @@ endif()
 
 # Every build runs these; test_cli starts Blender executables (the bpy module has none) and
 # test_oidn_route needs Cycles with OpenImageDenoise (Debian's 3.4 has none).
-set(common_tests install panel render_frame compositor cancel render_animation)
+set(common_tests install panel render_frame compositor cancel render_animation versions)
 if(TARGET sspc_cli)
     list(APPEND common_tests correct_files)  # compares with the sspc command
 endif()
@@ -64,15 +64,27 @@ if(SSPC_BLENDER_EXECUTABLE)
         TESTS ${common_tests} cli)
 endif()
 
-if(EXISTS ${SSPC_BPY_PYTHON})
-    execute_process(COMMAND ${SSPC_BPY_PYTHON} -c
+# add_bpy_tests(PYTHON LABEL): the bpy tests in the Blender that PYTHON imports as bpy.
+function(add_bpy_tests python label)
+    execute_process(COMMAND ${python} -c
                         "import bpy, _cycles; print(bpy.app.version_string, end='')"
                     OUTPUT_VARIABLE bpy_version RESULT_VARIABLE bpy_missing ERROR_QUIET)
     if(bpy_missing)
-        message(WARNING "${SSPC_BPY_PYTHON} does not import bpy (scripts/install_deps.sh makes "
-                        ".venv with it): the add-on's bpy tests are not registered")
+        message(WARNING "${python} does not import bpy (scripts/install_deps.sh makes it): the "
+                        "add-on's ${label} tests are not registered")
     else()
-        message(STATUS "add-on tests also in bpy ${bpy_version} (${SSPC_BPY_PYTHON})")
-        add_blender_tests(bpy bpy RUNNER ${SSPC_BPY_PYTHON} TESTS ${common_tests} oidn_route)
+        message(STATUS "add-on tests also in bpy ${bpy_version} (${python}; ctest -L ${label})")
+        add_blender_tests(${label} ${label} RUNNER ${python} TESTS ${common_tests} oidn_route)
     endif()
+endfunction()
+
+if(EXISTS ${SSPC_BPY_PYTHON})
+    add_bpy_tests(${SSPC_BPY_PYTHON} bpy)
+endif()
+# Opt-in: Blender 5.0 (scripts/install_deps.sh --blender-5 makes .venv-blender5, which is used
+# when it is there; SSPC_BPY5_PYTHON names another).
+set(SSPC_BPY5_PYTHON ${PROJECT_SOURCE_DIR}/.venv-blender5/bin/python CACHE FILEPATH
+    "A Python that imports bpy 5.x, for the add-on's opt-in Blender 5 tests (ctest -L bpy5)")
+if(EXISTS ${SSPC_BPY5_PYTHON})
+    add_bpy_tests(${SSPC_BPY5_PYTHON} bpy5)
 endif()

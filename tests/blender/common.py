@@ -13,6 +13,7 @@ Environment (ctest sets all of it; the defaults suit a build in <repo>/build):
                         so that the tests never touch ~/.config/blender
 """
 
+import contextlib
 import importlib.util
 import os
 import shutil
@@ -130,6 +131,39 @@ def make_scene(size=64, samples=8, compositor="BILATERAL"):
 #: The final output node of the compositor (Blender 5.0: the node group's output).
 GROUPS = bpy.app.version >= (5, 0, 0)
 COMPOSITE = "NodeGroupOutput" if GROUPS else "CompositorNodeComposite"
+#: The ambient occlusion pass as this Blender names it in a multilayer EXR.
+AO_PASS = "Ambient Occlusion" if GROUPS else "AO"
+
+
+def set_compositing(scene, on):
+    """Turns compositing on or off as the user does: Post Processing > Compositing, and
+    before 5.0 Use Nodes (5.0 has no such switch)."""
+    scene.render.use_compositing = on
+    if not GROUPS:
+        scene.use_nodes = on
+
+
+def compositing_on(scene):
+    return scene.render.use_compositing and (GROUPS or scene.use_nodes)
+
+
+@contextlib.contextmanager
+def without_compositor_nodes(scene):
+    """No compositing nodes with compositing on: Use Nodes off (5.0: no compositing node
+    group), put back afterwards."""
+    if not GROUPS:
+        scene.use_nodes = False
+        try:
+            yield
+        finally:
+            scene.use_nodes = True
+        return
+    group = scene.compositing_node_group
+    scene.compositing_node_group = None
+    try:
+        yield
+    finally:
+        scene.compositing_node_group = group
 
 
 def compositor_tree(scene):
@@ -213,14 +247,18 @@ def assert_state(scene, before, when=""):
 
 
 def read_exr(path):
-    """{channel name: H x W float32 array} of an EXR (OpenImageIO's Python module)."""
+    """{channel name: H x W float32 array} of every part of an EXR (OpenImageIO's Python
+    module; Blender 5.0 writes a part per pass)."""
     import OpenImageIO as oiio
-    buf = oiio.ImageBuf(path)
-    if buf.has_error:
-        raise AssertionError("cannot read %s: %s" % (path, buf.geterror()))
-    pixels = buf.get_pixels(oiio.FLOAT)
-    names = buf.spec().channelnames
-    return {n: pixels[:, :, i].copy() for i, n in enumerate(names)}
+    channels = {}
+    for part in range(oiio.ImageInput.open(path).spec().get_int_attribute("oiio:subimages", 1)):
+        buf = oiio.ImageBuf(path, part, 0)
+        if buf.has_error:
+            raise AssertionError("cannot read %s: %s" % (path, buf.geterror()))
+        pixels = buf.get_pixels(oiio.FLOAT)
+        for i, name in enumerate(buf.spec().channelnames):
+            channels[name] = pixels[:, :, i].copy()
+    return channels
 
 
 def leftovers(folder):

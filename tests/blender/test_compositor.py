@@ -167,11 +167,10 @@ def test_unticking_leaves_a_link_the_user_made_since():
 
 
 def test_compositing_is_turned_on_and_off_again():
-    scene.use_nodes = False
-    scene.render.use_compositing = False
+    common.set_compositing(scene, False)
     try:
         s.add_compositor_node = True
-        assert scene.use_nodes and scene.render.use_compositing
+        assert common.compositing_on(scene)
         assert feeder() == WIRED, feeder()
         # For the denoiser route and the seed renders, compositing is still off.
         assert addon.denoiser_route.compositor_filter(scene) == []
@@ -182,15 +181,14 @@ def test_compositing_is_turned_on_and_off_again():
         else:
             raise AssertionError("a route through the compositor the user turned off")
         with addon.compositor.user_compositing(scene):
-            assert not scene.use_nodes and not scene.render.use_compositing
+            assert not scene.render.use_compositing and not common.compositing_on(scene)
             assert feeder() == USERS, feeder()
-        assert scene.use_nodes and scene.render.use_compositing and feeder() == WIRED
+        assert common.compositing_on(scene) and feeder() == WIRED
         s.add_compositor_node = False
-        assert not scene.use_nodes and not scene.render.use_compositing
+        assert not scene.render.use_compositing and not common.compositing_on(scene)
         assert feeder() == USERS, feeder()
     finally:
-        scene.use_nodes = True
-        scene.render.use_compositing = True
+        common.set_compositing(scene, True)
 
 
 checks = common.Checks()

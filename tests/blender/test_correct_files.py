@@ -112,6 +112,21 @@ def test_every_panel_option_goes_to_the_module_by_its_name():
     s.preset, s.time_budget = common.CHEAP.get("preset", "FAST"), 0.0
 
 
+def test_paper_offers_the_safety_net_the_other_presets_always_have():
+    s = common.configure(scene, preset="PAPER", use_custom=False)
+    assert "safety_net" not in addon.correction_options.correction_options(s)
+    s.paper_safety_net = True
+    assert addon.correction_options.correction_options(s)["safety_net"] is True
+    out = os.path.join(WORK, "paper_net.exr")
+    assert bpy.ops.sspc.correct_files(seed_a=SEED_A, seed_b=SEED_B, output=out) == {"FINISHED"}
+    report = addon.run_summary.last_summary.last_report["view_layers"][0]
+    assert report["options"]["safety_net"] and report["safety_net"]["tiles"] > 0, report
+    s.preset = "FAST"  # its net comes with the preset, whatever the box says
+    assert "safety_net" not in addon.correction_options.correction_options(s)
+    s.paper_safety_net = False
+    s.preset = common.CHEAP["preset"]
+
+
 def test_every_panel_option_round_trips_to_the_report():
     # A value other than the paper's for each option the panel shows, through the operator
     # into the module's report.
@@ -138,6 +153,7 @@ checks = common.Checks()
 checks.run(test_panel_options_are_the_modules)
 checks.run(test_override_starts_from_the_presets_values)
 checks.run(test_every_panel_option_goes_to_the_module_by_its_name)
+checks.run(test_paper_offers_the_safety_net_the_other_presets_always_have)
 checks.run(test_every_panel_option_round_trips_to_the_report)
 checks.run(test_same_pixels_as_the_command)
 checks.run(test_use_depth_reaches_the_module)

@@ -37,7 +37,9 @@ def test_the_route_is_cycles_oidn_with_albedo_and_normal():
 
 
 def test_every_view_layer_is_corrected_from_the_passes_as_written():
-    common.configure(scene, keep_seeds=True, add_compositor_node=True,
+    # paper: no safety net, which on a frame this small gives OIDN's image back whole, and
+    # this test is about the passes reaching the correction (test_correct_files: the net).
+    common.configure(scene, preset="PAPER", keep_seeds=True, add_compositor_node=True,
                      output_path=os.path.join(OUT_DIR, "shot_"))
     before = common.scene_state(scene)
     assert bpy.ops.sspc.render_frame() == {"FINISHED"}
@@ -72,11 +74,16 @@ def test_the_result_feeds_this_versions_composite_output():
     target = addon.compositor.final_input(tree)
     link = target.links[0]
     assert (link.from_node, link.from_socket.name) == (node, "SSPC")
-    # The scene had no compositing: the wiring turned it on, and unticking turns it off again.
-    assert scene.use_nodes and scene.render.use_compositing
+    # The scene had no compositing: the wiring turned it on, and unticking turns it off again
+    # (5.0: the node group it made stays, passing the render through as no group does).
+    assert common.compositing_on(scene)
     common.configure(scene, add_compositor_node=False)
-    assert not scene.use_nodes and "SSPC Result" not in tree.nodes
+    assert "SSPC Result" not in tree.nodes
     assert all(ln.from_node.name != "SSPC Result" for ln in target.links)
+    if common.GROUPS:
+        assert [ln.from_node.bl_idname for ln in target.links] == ["CompositorNodeRLayers"]
+    else:
+        assert not common.compositing_on(scene)
 
 
 def rgb(channels, prefix):

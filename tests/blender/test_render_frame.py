@@ -35,7 +35,8 @@ def test_writes_seed_passes_plus_sspc():
         os.listdir(out_dir)
     out, a, b = (common.read_exr(p) for p in (output, seed_a, seed_b))
     for name in ("ViewLayer.Combined.R", "ViewLayer.Denoising Albedo.R",
-                 "ViewLayer.Denoising Normal.X", "ViewLayer.AO.R", "Composite.Combined.R"):
+                 "ViewLayer.Denoising Normal.X", "ViewLayer.%s.R" % common.AO_PASS,
+                 "Composite.Combined.R"):
         assert name in a, "seed render lacks %s: %s" % (name, sorted(a))
     added = set(out) - set(a)
     assert set(a) <= set(out), sorted(set(a) - set(out))
@@ -108,10 +109,10 @@ def test_output_path_numbering_matches_blender():
     """The add-on numbers outputs itself (the panel may not touch the scene while drawing);
     compare with Blender's own frame_path for a multilayer EXR output."""
     r = scene.render
-    saved = r.filepath, r.image_settings.file_format, r.use_file_extension
-    try:
-        r.image_settings.file_format = "OPEN_EXR_MULTILAYER"
-        r.use_file_extension = True
+    with addon.scene_settings.SceneSettings(scene) as s:
+        s.set_format(r.image_settings, "OPEN_EXR_MULTILAYER")
+        s.set(r, "use_file_extension", True)
+        s.set(r, "filepath", r.filepath)  # restored with the rest
         for pattern in ("/tmp/x/", "/tmp/x/shot_", "/tmp/x/shot_###_v2", "/tmp/x/a#b##.exr",
                         "/tmp/x/name.exr", "/tmp/x/name.png", "/tmp/x/ab##cd#"):
             for frame in (1, 12, 12345):
@@ -119,8 +120,6 @@ def test_output_path_numbering_matches_blender():
                 ours = addon.output_paths.frame_path(pattern, frame)
                 theirs = r.frame_path(frame=frame)
                 assert ours == theirs, (pattern, frame, ours, theirs)
-    finally:
-        r.filepath, r.image_settings.file_format, r.use_file_extension = saved
 
 
 def test_settings_restored_after_error():
@@ -165,12 +164,11 @@ def test_no_denoiser_is_refused():
         scene.render.use_compositing = False
         expect_no_denoiser()
         scene.render.use_compositing = True
-        scene.use_nodes = False
-        expect_no_denoiser()
+        with common.without_compositor_nodes(scene):
+            expect_no_denoiser()
     finally:
         bil.mute = False
         scene.render.use_compositing = True
-        scene.use_nodes = True
     # A Denoise node does nothing without OpenImageDenoise: refused too.
     if "OPENIMAGEDENOISE" not in addon.denoiser_route.cycles_denoisers():
         common.build_compositor(scene, "PASSTHROUGH")

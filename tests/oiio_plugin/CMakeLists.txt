@@ -7,6 +7,7 @@ add_executable(sspc_oiio_tests
     test_blender_passes.cpp
     test_fuzz_regressions.cpp
     test_malformed_files.cpp
+    test_multi_part_files.cpp
     test_output_faults.cpp
     test_post_correct.cpp
     test_post_correct_border_roi.cpp

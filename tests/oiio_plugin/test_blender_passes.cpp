@@ -81,6 +81,29 @@ TEST(BlenderPasses, WithNoisyImageNoisyIsNoisyImageAndDenoisedIsCombined) {
     EXPECT_EQ(r[sspc::BufferKind::Denoised], "ViewLayer.Combined");
 }
 
+TEST(BlenderPasses, EitherBlendersNameOfTheAmbientOcclusionPassFindsIt) {
+    // Up to 4.5 the pass is "AO", from 5.0 "Ambient Occlusion".
+    PassRequest request;
+    request.wanted[size_t(sspc::BufferKind::Visibility)] = true;
+    const OIIO::ImageSpec older = blender_spec(true);
+    const OIIO::ImageSpec newer = spec_with({{"ViewLayer.Combined", "RGBA"},
+                                             {"ViewLayer.Noisy Image", "RGBA"},
+                                             {"ViewLayer.Denoising Albedo", "RGB"},
+                                             {"ViewLayer.Denoising Normal", "XYZ"},
+                                             {"ViewLayer.Ambient Occlusion", "RGB"}});
+    for (const char* name : {"AO", "Ambient Occlusion"}) {
+        request.visibility_pass = name;
+        ResolvedPasses r;
+        std::string error;
+        ASSERT_TRUE(sspc::oiio::resolve_passes(older, "a.exr", "ViewLayer", request, r, error))
+            << error;
+        EXPECT_EQ(r[sspc::BufferKind::Visibility], "ViewLayer.AO");
+        ASSERT_TRUE(sspc::oiio::resolve_passes(newer, "b.exr", "ViewLayer", request, r, error))
+            << error;
+        EXPECT_EQ(r[sspc::BufferKind::Visibility], "ViewLayer.Ambient Occlusion");
+    }
+}
+
 TEST(BlenderPasses, OverridesAreLookedUpInTheViewLayerThenAsFullNames) {
     PassRequest request;
     request.noisy_pass = "Combined";

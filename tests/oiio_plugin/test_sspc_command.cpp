@@ -548,7 +548,28 @@ TEST(SspcCommand, AutoPresetSaysWhatItChoseAndUsesTheSafetyNet) {
                          "in-sample, optimistic for the correction): noisy "),
               std::string::npos)
         << r.err;
-    EXPECT_NE(r.err.find("tiles back to the denoised image"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("; safety net: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("back to the denoised image"), std::string::npos) << r.err;
+}
+
+TEST(SspcCommand, PaperSaysItCanBeWorseAndOffersTheSafetyNet) {
+    ScratchDir dir;
+    std::vector<std::string> options = fast_options();
+    options.pop_back();  // "-q": the notes are what is tested
+    const auto paper =
+        run_sspc(std::vector<std::string>{kSeedA, kSeedB, "-o", dir.file("paper.exr")} + options);
+    ASSERT_EQ(paper.exit_code, 0) << paper.err;
+    EXPECT_NE(paper.err.find("no safety net (preset paper): the output can be worse than the "
+                             "denoised input"),
+              std::string::npos)
+        << paper.err;
+    EXPECT_NE(paper.err.find("--safety-net keeps the denoised image"), std::string::npos);
+    const auto net = run_sspc(
+        std::vector<std::string>{kSeedA, kSeedB, "-o", dir.file("net.exr"), "--safety-net"} +
+        options);
+    ASSERT_EQ(net.exit_code, 0) << net.err;
+    EXPECT_EQ(net.err.find("no safety net"), std::string::npos) << net.err;
+    EXPECT_NE(net.err.find("; safety net: "), std::string::npos) << net.err;
 }
 
 TEST(SspcCommand, AutoWithoutRefitKeepsTheHeldOutCorrection) {

@@ -21,6 +21,7 @@ if(TARGET sspc_cli)
 endif()
 
 file(GLOB test_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.py)
+list(REMOVE_ITEM test_files ${CMAKE_CURRENT_SOURCE_DIR}/test_oidn.py)  # below
 foreach(file IN LISTS test_files)
     get_filename_component(name ${file} NAME_WE)
     add_test(NAME python.${name}
@@ -39,3 +40,19 @@ add_test(NAME python.generated_schema
     COMMAND ${CMAKE_COMMAND} -E env ${environment}
             ${python} ${PROJECT_SOURCE_DIR}/scripts/generate_schema.py --check)
 set_tests_properties(python.generated_schema PROPERTIES LABELS python TIMEOUT 60)
+
+# sspc.oidn needs pyoidn, which Debian lacks: in the project's .venv (made from this Python with
+# its site packages, so the module, numpy and pytest are the same).
+execute_process(COMMAND ${SSPC_BPY_PYTHON} -c "import pyoidn, pytest"
+    RESULT_VARIABLE no_pyoidn OUTPUT_QUIET ERROR_QUIET)
+if(no_pyoidn)
+    message(WARNING "${SSPC_BPY_PYTHON} does not import pyoidn (scripts/install_deps.sh makes "
+                    ".venv with it): python.test_oidn is not registered")
+else()
+    add_test(NAME python.test_oidn
+        COMMAND ${CMAKE_COMMAND} -E env ${environment} SSPC_PLAIN_PYTHON=${python}
+                ${SSPC_BPY_PYTHON} -m pytest -q -p no:cacheprovider
+                ${CMAKE_CURRENT_SOURCE_DIR}/test_oidn.py
+        WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties(python.test_oidn PROPERTIES LABELS python TIMEOUT 300)
+endif()

@@ -66,7 +66,7 @@ class Options:
     never)."""
     safety_net: bool
     """Blend each tile back towards the denoised image where that lowers the estimated
-    error."""
+    error, and the whole frame where the correction is not estimated clearly better."""
     safety_tile: int
     """Tile side of the safety net."""
     auto_select: bool

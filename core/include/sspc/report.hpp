@@ -72,9 +72,12 @@ struct Report {
     std::vector<CandidateModel> candidates;  ///< `auto` only, in the order tried
     std::string selection;                   ///< `auto` only: what it chose and why
     /// The safety net (options.safety_net): tiles, tiles left fully corrected (weight 1),
-    /// tiles returned fully to the denoised image (weight 0), and the mean weight.
+    /// tiles returned fully to the denoised image (weight 0), the share of the output that is
+    /// the denoised image (per pixel, 0 to 1), and whether the whole frame went back to it
+    /// (the correction was not estimated clearly better).
     int safety_net_tiles = 0, safety_net_corrected = 0, safety_net_denoised = 0;
-    double safety_net_weight = 1.0;
+    double safety_net_denoised_share = 0.0;
+    bool safety_net_whole_frame = false;
 
     /// The report as a record (stable keys; the CLI's JSON, Python's dict and Blender's
     /// summary are made from it).

@@ -76,9 +76,10 @@ bool resolve_passes(const OIIO::ImageSpec& spec, std::string_view filename,
                     std::string_view view_layer, const PassRequest& request, ResolvedPasses& out,
                     std::string& error);
 
-/// Reads pass `full_pass` of subimage 0 of `filename` as a float ImageBuf holding only that
-/// pass's channels (named by their suffixes "R", "G", "B", "A", ordered as pass_channels()),
-/// with the file's data window. Only the pass's channel range is read (OIIO ImageInput).
+/// Reads pass `full_pass` of `filename` (from the part holding it: exr_parts.hpp) as a float
+/// ImageBuf holding only that pass's channels (named by their suffixes "R", "G", "B", "A",
+/// ordered as pass_channels()), with the file's data window. Only the pass's channel range is
+/// read (OIIO ImageInput).
 /// A data window of more than `max_pixels` pixels is refused before anything is allocated
 /// (image_size_limit.hpp). On error returns a buffer whose has_error() is true, the message
 /// naming the file and pass. `keep_going` (optional) is asked between blocks of scanlines;
