@@ -39,7 +39,7 @@ FIELDS = ["scene", "budget", "denoiser", "kind", "config", "preset", "epochs", "
           "seed", "seconds", "cpu_seconds", "peak_mib", "loaded_mib", "relmse_noisy",
           "relmse_denoised",
           "relmse_corrected",
-          "rel_to_denoised", "same_as", "load", "note"]
+          "rel_to_denoised", "denoised_share", "same_as", "load", "note"]
 NAME = re.compile(r"^(?P<scene>.+?)(?:_(?P<spp>\d+)spp)?_A(?:_(?P<den>\w+))?\.exr$")
 
 
@@ -110,7 +110,9 @@ def run_one(job):
         "loaded_mib": loaded_mib,
         "relmse_noisy": rel(noisy, ref), "relmse_denoised": rel(denoised, ref),
         "relmse_corrected": rel(image, ref),
-        "epochs": opts.get("epochs", ""), "window": opts.get("window", "")}))
+        "epochs": opts.get("epochs", ""), "window": opts.get("window", ""),
+        # The share of the output the safety net gave back to the denoised image (0 without).
+        "denoised_share": report["safety_net"]["denoised_share"]}))
 
 
 def configs(args):

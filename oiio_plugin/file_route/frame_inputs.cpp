@@ -99,6 +99,10 @@ bool resolve_seed_passes(const FileRequest& r, const OIIO::ImageSpec& spec, Half
                 r.denoiser.name + ")";
         return false;
     }
+    if (r.denoiser && !r.denoised_pass.empty()) {
+        error = "denoised_pass is given but so is a denoiser (" + r.denoiser.name + ")";
+        return false;
+    }
     if (r.seeds.size() != 2) return true;
     oiio::PassRequest request;
     request.noisy_pass = r.noisy_pass;

@@ -88,5 +88,8 @@ def test_a_denoiser_and_a_denoised_file_contradict_each_other(tmp_path):
     with pytest.raises(OSError, match="denoised_a is given but so is a denoiser"):
         sspc.correct_files(SEED_A, SEED_B, tmp_path / "out.exr", preset="fast",
                            denoiser=box_blur, denoised_a=SEED_A, denoised_b=SEED_B, **TINY)
+    with pytest.raises(OSError, match="denoised_pass is given but so is a denoiser"):
+        sspc.correct_files(SEED_A, SEED_B, tmp_path / "out.exr", preset="fast",
+                           denoiser=box_blur, denoised_pass="Composite.Combined", **TINY)
     with pytest.raises(TypeError, match="denoiser must be a callable"):
         sspc.correct_files(SEED_A, SEED_B, tmp_path / "out.exr", denoiser="oidn")

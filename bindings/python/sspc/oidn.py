@@ -96,7 +96,7 @@ def _parser():
                                 help=o["doc"])
     request = p.add_argument_group("passes and outputs (as the sspc command's)")
     for f in _sspc.request_fields():
-        if f["name"] == "output":
+        if f["name"] in ("output", "denoised_pass"):  # OIDN makes the denoised images
             continue
         if f["type"] == "flag":
             request.add_argument(_flag(f["name"]), dest=f["name"], action="store_true",
