@@ -14,6 +14,8 @@ pyoidn's.
         --out benchmarks/oidn_blender [--size 256] [--budgets 32 128] [--ref-spp 2048] \\
         [--seeds 10] [--presets fast paper auto]
 
+--seeds 0 only renders (what is not there yet), to correct later.
+
 Writes <out>/oidn_blender_scene.csv and .md (and the renders, which are not committed).
 """
 
@@ -137,6 +139,9 @@ def main():
                       % (budget, preset, seed, row["relmse_noisy"], row["relmse_oidn"],
                          row["relmse_corrected"], row["rel_to_oidn"]), flush=True)
     (out / "corrected.exr").unlink(missing_ok=True)
+    if not rows:
+        print("oidn_blender_scene: rendered into %s; --seeds 0 corrects nothing" % out)
+        return
     with open(out / "oidn_blender_scene.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=FIELDS)
         w.writeheader()

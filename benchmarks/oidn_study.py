@@ -21,7 +21,7 @@ Writes oidn_study.csv (row by row; a rerun skips the runs it holds) and oidn_stu
 import argparse
 import csv
 import math
-import platform
+import os
 import sys
 import time
 from pathlib import Path
@@ -34,7 +34,7 @@ import trade  # noqa: E402  (the EXR reader and the case finder)
 LAYERS = ["ViewLayer.Combined", "ViewLayer.Denoising Albedo", "ViewLayer.Denoising Normal",
           "ViewLayer.AO"]
 FIELDS = ["scene", "budget", "preset", "seed", "seconds", "relmse_noisy", "relmse_oidn",
-          "relmse_corrected", "rel_to_oidn", "denoised_share", "selection"]
+          "relmse_corrected", "rel_to_oidn", "denoised_share", "selection", "simd_target"]
 
 
 def main():
@@ -63,11 +63,17 @@ def main():
                          relmse_corrected=float(r["relmse_corrected"]),
                          denoised_share=float(r["denoised_share"])) for r in csv.DictReader(f)]
     done = {(r["scene"], r["budget"], r["preset"], str(r["seed"])) for r in rows}
+    # Rewritten with today's columns (a column added since reads as empty), then appended to.
+    with open(csv_path.with_suffix(".tmp"), "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=FIELDS, restval="", extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+    os.replace(csv_path.with_suffix(".tmp"), csv_path)
     csv_file = open(csv_path, "a", newline="")
     writer = csv.DictWriter(csv_file, fieldnames=FIELDS)
-    if not rows:
-        writer.writeheader()
     for scene, budget, _, a_path, b_path, ref_path in cases:
+        if all((scene, budget, p, str(s)) in done for p in args.presets for s in range(args.seeds)):
+            continue  # nothing left to run: do not denoise it again
         A, B = trade.load_passes(a_path, LAYERS), trade.load_passes(b_path, LAYERS)
         ref = trade.load_passes(ref_path, ["ViewLayer.Combined"]).get("ViewLayer.Combined")
         if ref is None:
@@ -95,7 +101,8 @@ def main():
                            seconds=round(time.perf_counter() - t0, 3), relmse_noisy=r_noisy,
                            relmse_oidn=r_oidn, relmse_corrected=r, rel_to_oidn=r / r_oidn,
                            denoised_share=report["safety_net"]["denoised_share"],
-                           selection=report.get("selection", ""))
+                           selection=report.get("selection", ""),
+                           simd_target=report["simd_target"])
                 rows.append(row)
                 writer.writerow(row)
                 csv_file.flush()
@@ -108,10 +115,12 @@ def main():
 
 
 def table(rows, args):
-    lines = [f"# sspc on OIDN-denoised renders ({platform.processor() or platform.machine()}, "
-             f"{args.seeds} seed(s) per preset)", "",
+    targets = " ".join(sorted({r.get("simd_target") or "?" for r in rows}))
+    lines = [f"# sspc on OIDN-denoised renders ({trade.cpu_name()}, {os.cpu_count()} cores, "
+             f"Highway target {targets}; {args.seeds} seed(s) per preset)", "",
              "relMSE against the reference; corrected: mean ± standard error over the seeds "
-             "(× OIDN's; the share of the output the safety net gave back to OIDN's image).",
+             "(× OIDN's; the share of the output the safety net gave back to OIDN's image; "
+             "mean wall seconds of sspc.correct).",
              "",
              "| scene | spp | noisy | OIDN | " + " | ".join(args.presets) + " |",
              "|---|---|---|---|" + "---|" * len(args.presets)]
@@ -125,8 +134,9 @@ def table(rows, args):
             se = (math.sqrt(sum((x - mean) ** 2 for x in v) / (len(v) - 1) / len(v))
                   if len(v) > 1 else float("nan"))
             back = sum(r["denoised_share"] for r in mine if r["preset"] == preset) / len(v)
+            secs = sum(float(r["seconds"]) for r in mine if r["preset"] == preset) / len(v)
             cells.append(f"{mean:.5f} ± {se:.5f} ({mean / mine[0]['relmse_oidn']:.3f}×; "
-                         f"{100 * back:.0f} %)")
+                         f"{100 * back:.0f} %; {secs:.1f} s)")
         lines.append(f"| {scene} | {budget.replace('spp', '')} | {mine[0]['relmse_noisy']:.5f} | "
                      f"{mine[0]['relmse_oidn']:.5f} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"

@@ -20,11 +20,20 @@ and threads give bit-identical output), marked same_as=paper.
 Data layout: <dir>/**/<scene>_<spp>spp_{A,B}[_<denoiser>].exr + <scene>_ref.exr (the repo's
 example frame example_{A,B,ref}.exr works too). Passes: denoised = Composite.Combined,
 noisy = ViewLayer.Combined, features ViewLayer.Denoising Albedo / Denoising Normal,
-visibility ViewLayer.AO. Writes trade.md, trade.csv and trade.png into --out.
+visibility ViewLayer.AO. A scene folder whose manifest.json names "denoisers" (the validation
+set of benchmarks/validation_scenes.py: Blender 4.5 files holding Cycles' OIDN in
+ViewLayer.Combined and a Bilateral Blur in Composite.Combined) gives one case per denoiser, with
+its "noisy" pass as the noisy image. The manifest's "split" says whether a scene is one the
+presets were tuned on (../shared/data: "shared") or not ("validation"); trade.md summarises
+the two sets apart. --data may name several folders. Writes trade.md, trade.csv and trade.png
+into --out.
 """
 import argparse
+import collections
 import csv
+import functools
 import json
+import math
 import os
 import re
 import resource
@@ -34,8 +43,8 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
-PRESETS = ("fast", "balanced", "paper")
-FIELDS = ["scene", "budget", "denoiser", "kind", "config", "preset", "epochs", "window",
+PRESETS = ("fast", "balanced", "auto", "paper")
+FIELDS = ["split", "scene", "budget", "denoiser", "kind", "config", "preset", "epochs", "window",
           "seed", "seconds", "cpu_seconds", "peak_mib", "loaded_mib", "relmse_noisy",
           "relmse_denoised",
           "relmse_corrected",
@@ -43,8 +52,20 @@ FIELDS = ["scene", "budget", "denoiser", "kind", "config", "preset", "epochs", "
 NAME = re.compile(r"^(?P<scene>.+?)(?:_(?P<spp>\d+)spp)?_A(?:_(?P<den>\w+))?\.exr$")
 
 
+Case = collections.namedtuple("Case", "scene budget denoiser a b ref")
+SHARED_LAYOUT = {"split": "tuning", "noisy": "ViewLayer.Combined", "denoised": "Composite.Combined"}
+
+
+@functools.lru_cache(maxsize=None)
+def manifest(folder):
+    """The scene folder's manifest.json, or {} where there is none."""
+    path = Path(folder) / "manifest.json"
+    return json.loads(path.read_text()) if path.is_file() else {}
+
+
 def find_cases(data):
-    """[(scene, budget, denoiser, A path, B path, ref path)] for every A/B pair with a reference."""
+    """[Case(scene, budget, denoiser, A path, B path, ref path)] for every A/B pair with a
+    reference, one per denoiser where the scene's manifest names several."""
     cases = []
     for a in sorted(Path(data).rglob("*_A*.exr")):
         m = NAME.match(a.name)
@@ -55,8 +76,21 @@ def find_cases(data):
         b = a.with_name(f"{prefix}_B{suffix}.exr")
         ref = a.with_name(f"{scene}_ref.exr")
         if b.exists() and ref.exists():
-            cases.append((scene, f"{spp}spp" if spp else "-", den or "-", str(a), str(b), str(ref)))
+            budget = f"{spp}spp" if spp else "-"
+            dens = [den] if den else list(manifest(a.parent).get("denoisers", {})) or ["-"]
+            cases += [Case(scene, budget, d, str(a), str(b), str(ref)) for d in dens]
     return cases
+
+
+def case_layout(case):
+    """{"split", "noisy", "denoised"}: the case's set (tuning or validation) and the layers that
+    hold its noisy and denoised images."""
+    man = manifest(Path(case.a).parent)
+    den = man.get("denoisers", {}).get(case.denoiser)
+    split = "validation" if man.get("split") == "validation" else "tuning"
+    if den is None:
+        return dict(SHARED_LAYOUT, split=split)
+    return {"split": split, "noisy": man["noisy"], "denoised": den["pass"]}
 
 
 def load_passes(path, layers):
@@ -78,8 +112,9 @@ def load_passes(path, layers):
 def run_one(job):
     """Child mode: one configuration, one JSON line on stdout."""
     import sspc
-    layers = ["Composite.Combined", "ViewLayer.Combined", "ViewLayer.Denoising Albedo",
-              "ViewLayer.Denoising Normal", "ViewLayer.AO"]
+    noisy, denoised = job["noisy"], job["denoised"]
+    layers = [noisy, denoised, "ViewLayer.Denoising Albedo", "ViewLayer.Denoising Normal",
+              "ViewLayer.AO"]
     A, B = load_passes(job["a"], layers), load_passes(job["b"], layers)
     ref = load_passes(job["ref"], ["ViewLayer.Combined"])["ViewLayer.Combined"]
     kw = {}
@@ -94,21 +129,19 @@ def run_one(job):
     except OSError:
         load = ""
     r0, t0 = resource.getrusage(resource.RUSAGE_SELF), time.perf_counter()
-    image, report = sspc.correct(A["ViewLayer.Combined"], B["ViewLayer.Combined"],
-                                 A["Composite.Combined"], B["Composite.Combined"],
+    image, report = sspc.correct(A[noisy], B[noisy], A[denoised], B[denoised],
                                  preset=job["preset"], **kw)
     seconds = time.perf_counter() - t0
     r1 = resource.getrusage(resource.RUSAGE_SELF)  # user + sys of every thread
     cpu_seconds = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
     rel = sspc.metrics.relmse
-    noisy = 0.5 * (A["ViewLayer.Combined"] + B["ViewLayer.Combined"])
-    denoised = 0.5 * (A["Composite.Combined"] + B["Composite.Combined"])
+    y, z = 0.5 * (A[noisy] + B[noisy]), 0.5 * (A[denoised] + B[denoised])
     opts = report.get("options", {})
     print(json.dumps({
         "seconds": seconds, "cpu_seconds": cpu_seconds, "load": load,
         "peak_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
         "loaded_mib": loaded_mib,
-        "relmse_noisy": rel(noisy, ref), "relmse_denoised": rel(denoised, ref),
+        "relmse_noisy": rel(y, ref), "relmse_denoised": rel(z, ref),
         "relmse_corrected": rel(image, ref),
         "epochs": opts.get("epochs", ""), "window": opts.get("window", ""),
         # The share of the output the safety net gave back to the denoised image (0 without).
@@ -143,12 +176,13 @@ def sort_rows(rows):
 def read_csv(path):
     """Rows of an earlier trade.csv; numbers parsed, a missing seed column read as 0."""
     numeric = ("seconds", "cpu_seconds", "load", "peak_mib", "loaded_mib", "relmse_noisy",
-               "relmse_denoised", "relmse_corrected", "rel_to_denoised")
+               "relmse_denoised", "relmse_corrected", "rel_to_denoised", "denoised_share")
     rows = []
     with open(path, newline="") as f:
         for r in csv.DictReader(f):
             r = {k: r.get(k, "") for k in FIELDS}
             r["seed"] = int(r["seed"] or 0)
+            r["split"] = r["split"] or "tuning"  # CSVs from before the validation set
             for k in numeric:
                 r[k] = float(r[k]) if r[k] not in ("", None) else ""
             rows.append(r)
@@ -168,6 +202,7 @@ def seed_means(rows):
                     "loaded": any(loaded(r) for r in rs),
                     "seconds": mean("seconds"), "cpu_seconds": mean("cpu_seconds"),
                     "relmse_corrected": mean("relmse_corrected"),
+                    "denoised_share": mean("denoised_share"),
                     "relmse_denoised": rs[0]["relmse_denoised"],
                     "rel_to_denoised": mean("relmse_corrected") / rs[0]["relmse_denoised"],
                     "row": rs[0]}
@@ -185,16 +220,26 @@ def fmt(v, spec):
 
 
 def preset_summary(rows):
-    """Markdown: per case and averaged, reduction = 1 - relMSE(corrected)/relMSE(denoised) of
-    each preset's seed mean; fraction kept = mean reduction(p) / mean reduction(paper)."""
-    means = seed_means([r for r in rows if r["kind"] == "preset"])
+    """Markdown, for the tuning and the validation scenes apart: per case and averaged,
+    reduction = 1 - relMSE(corrected)/relMSE(denoised) of each preset's seed mean; fraction
+    kept = mean reduction(p) / mean reduction(paper); the geometric mean and the worst case of
+    corrected/denoised; the share of the frame the safety net gave back to the denoised input."""
+    rows = [r for r in rows if r["kind"] == "preset"]
+    return "".join(split_summary([r for r in rows if r["split"] == split], split)
+                   for split in ("tuning", "validation"))
+
+
+def split_summary(rows, split):
+    means = seed_means(rows)
     presets = [p for p in PRESETS if any(k[1] == p for k in means)]
     cases = sorted({k[0] for k in means if all((k[0], p) in means for p in presets)})
     if not presets or not cases:
         return ""
     seeds = sorted({s for k, v in means.items() if k[0] in cases for s in v["seeds"]})
     head = " | ".join(f"{p}: relMSE | {p}: reduction" for p in presets)
-    md = [f"\n## Presets, seed averages ({len(cases)} cases, seeds "
+    what = {"tuning": "scenes the presets were tuned on",
+            "validation": "scenes the presets were not tuned on"}[split]
+    md = [f"\n## Presets on the {split} set, seed averages ({what}: {len(cases)} cases, seeds "
           f"{' '.join(map(str, seeds))})\n\n"
           "reduction = 1 − mean over seeds of relMSE(corrected) / relMSE(denoised); "
           "the means below are over cases.\n\n"
@@ -212,20 +257,26 @@ def preset_summary(rows):
                   f"{means[(c, presets[0])]['relmse_denoised']:.5f}"
                   f" | {' | '.join(cells)} |\n")
     avg = {p: sum(v) / len(v) for p, v in red.items()}
-    secs = {p: sum(means[(c, p)]["seconds"] for c in cases) / len(cases) for p in presets}
-    cpus = {p: (sum(means[(c, p)]["cpu_seconds"] for c in cases) / len(cases)
-                if all(means[(c, p)]["cpu_seconds"] != "" for c in cases) else "")
-            for p in presets}
-    md.append("\n| preset | mean reduction | fraction of paper's kept | mean wall s "
-              "| mean CPU s | paper wall / this wall | paper CPU / this CPU |\n"
-              "|---|---|---|---|---|---|---|\n")
+    case_mean = lambda p, k: (sum(means[(c, p)][k] for c in cases) / len(cases)
+                              if all(means[(c, p)][k] != "" for c in cases) else "")
+    md.append("\n| preset | mean reduction | fraction of paper's kept "
+              "| geo-mean corrected/denoised | worst case | cases worse | back to denoised "
+              "| mean wall s | mean CPU s | paper wall / this wall |\n"
+              "|---|---|---|---|---|---|---|---|---|---|\n")
     for p in presets:
+        ratios = [means[(c, p)]["rel_to_denoised"] for c in cases]
+        worst = max(zip(ratios, cases))
         kept = f"{avg[p] / avg['paper']:.2f}" if "paper" in avg and avg["paper"] else ""
-        ratio = f"{secs['paper'] / secs[p]:.1f}×" if "paper" in secs else ""
-        cratio = (f"{cpus['paper'] / cpus[p]:.1f}×"
-                  if "paper" in cpus and cpus["paper"] != "" and cpus[p] else "")
-        md.append(f"| {p} | {100 * avg[p]:.1f} % | {kept} | {secs[p]:.2f} "
-                  f"| {fmt(cpus[p], '.2f')} | {ratio} | {cratio} |\n")
+        secs = case_mean(p, "seconds")
+        ratio = f"{case_mean('paper', 'seconds') / secs:.1f}×" if "paper" in presets else ""
+        share = case_mean(p, "denoised_share")  # "" for runs from before the safety net
+        share = "" if share == "" else f"{100 * share:.0f} %"
+        md.append(f"| {p} | {100 * avg[p]:.1f} % | {kept} "
+                  f"| {math.exp(sum(map(math.log, ratios)) / len(ratios)):.3f} "
+                  f"| {worst[0]:.3f} ({' '.join(x for x in worst[1] if x != '-')}) "
+                  f"| {sum(r > 1.0 for r in ratios)} of {len(ratios)} "
+                  f"| {share} "
+                  f"| {secs:.2f} | {fmt(case_mean(p, 'cpu_seconds'), '.2f')} | {ratio} |\n")
     return "".join(md)
 
 
@@ -286,18 +337,33 @@ def write_outputs(rows, out, args):
 
 
 def plot(rows, path):
-    """relMSE ratio against seconds, one point per case and configuration (seed means)."""
+    """relMSE ratio against seconds, one point per case and configuration (seed means); one
+    panel per set (tuning, validation); a preset's point names the share of the frame the
+    safety net gave back to the denoised input."""
     means = seed_means(rows)
     nseeds = max((m["n"] for m in means.values()), default=1)
     rows = [dict(m["row"], seconds=m["seconds"], rel_to_denoised=m["rel_to_denoised"],
-                 loaded=m["loaded"]) for m in means.values()]
+                 denoised_share=m["denoised_share"], loaded=m["loaded"])
+            for m in means.values()]
     mixed = len({r["loaded"] for r in rows}) > 1  # some runs timed on a busy machine
+    splits = [s for s in ("tuning", "validation") if any(r["split"] == s for r in rows)]
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import matplotlib.ticker
-    fig, ax = plt.subplots(figsize=(11, 6.5))
-    markers = {"fast": "o", "balanced": "s", "paper": "*"}
+    fig, axes = plt.subplots(1, len(splits), figsize=(11 * len(splits), 6.5), squeeze=False)
+    for ax, split in zip(axes[0], splits):
+        plot_split(ax, [r for r in rows if r["split"] == split], mixed, plt, matplotlib)
+        ax.set_title(f"{split} scenes: speed-accuracy trade (lower is better; dashed = "
+                     "denoised input)" + (f"\nmeans over {nseeds} seeds" if nseeds > 1 else ""),
+                     fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def plot_split(ax, rows, mixed, plt, matplotlib):
+    markers = {"fast": "o", "balanced": "s", "auto": "D", "paper": "*"}
     cases = sorted({(r["scene"], r["budget"], r["denoiser"]) for r in rows})
     for i, case in enumerate(cases):
         color = plt.get_cmap("tab20")(i % 20)
@@ -328,11 +394,14 @@ def plot(rows, path):
                     markeredgecolor="black", linestyle="none",
                     label=None if named else name)
             named = True
-            ax.annotate(r["preset"], (r["seconds"], r["rel_to_denoised"]), fontsize=8,
+            share = r["denoised_share"]
+            label = r["preset"] + ("" if share in ("", 0.0) else f" ({100 * share:.0f} % back)")
+            ax.annotate(label, (r["seconds"], r["rel_to_denoised"]), fontsize=8,
                         xytext=(5, 4), textcoords="offset points")
     ax.plot([], [], "-", color="grey", label="epoch sweep (N = epochs)")
     ax.plot([], [], ":", color="grey", label="window sweep (wN)")
-    for p, m in markers.items():  # one legend entry per preset marker
+    shown = {r["preset"] for r in rows if r["kind"] == "preset"}
+    for p, m in ((p, m) for p, m in markers.items() if p in shown):  # one entry per preset
         ax.plot([], [], m, color="grey", markeredgecolor="black", label=f"preset {p}")
     if mixed:
         ax.plot([], [], "o", color="grey", markerfacecolor="none",
@@ -346,13 +415,8 @@ def plot(rows, path):
     ax.set_ylabel("relMSE corrected / relMSE denoised")
     ax.text(0.99, 0.01, "points: epochs (solid), window wN (dotted); peak RSS in trade.md",
             transform=ax.transAxes, ha="right", fontsize=6, color="grey")
-    ax.set_title("sspc speed-accuracy trade (lower is better; dashed = denoised input)"
-                 + (f"\nmeans over {nseeds} seeds" if nseeds > 1 else ""), fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
 
 
 def cpu_name():
@@ -386,7 +450,8 @@ def paper_options():
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--data", default=str(REPO / "examples" / "data"))
+    ap.add_argument("--data", nargs="+", default=[str(REPO / "examples" / "data")],
+                    help="data folders (e.g. ../shared/data and a validation set)")
     ap.add_argument("--out", default=str(REPO / "benchmarks" / "trade_out"))
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--seeds", type=int_list, help='several seeds, e.g. "0 1 2" (overrides --seed)')
@@ -405,9 +470,10 @@ def main():
     if args.one:
         return run_one(json.loads(args.one))
 
-    cases = find_cases(args.data)
+    cases = [c for d in args.data for c in find_cases(d)]
     if not cases:
-        sys.exit(f"trade: no <scene>[_<spp>spp]_{{A,B}}.exr + <scene>_ref.exr in {args.data}")
+        sys.exit(f"trade: no <scene>[_<spp>spp]_{{A,B}}.exr + <scene>_ref.exr in "
+                 f"{' '.join(args.data)}")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     seeds = args.seeds if args.seeds else [args.seed]
@@ -431,8 +497,9 @@ def main():
         return [r for r in old if key(r) not in new] + rows
 
     paper = paper_options()
-    for n, ((scene, budget, den, a, b, ref), (kind, label, preset, over), seed) in \
-            enumerate(jobs, 1):
+    for n, (case, (kind, label, preset, over), seed) in enumerate(jobs, 1):
+        scene, budget, den, a, b, ref = case
+        layout = case_layout(case)
         if preset == "paper" and kind != "preset" and all(paper[k] == v for k, v in over.items()):
             same = [r for r in merged() if (r["scene"], r["budget"], r["denoiser"], r["config"],
                                             int(r["seed"])) == (scene, budget, den, "paper", seed)]
@@ -443,13 +510,15 @@ def main():
                 write_outputs(merged(), out, args)
                 continue
         over = dict(over, seed=seed, threads=args.threads)
-        job = {"a": a, "b": b, "ref": ref, "preset": preset, "overrides": over}
+        job = {"a": a, "b": b, "ref": ref, "noisy": layout["noisy"],
+               "denoised": layout["denoised"], "preset": preset, "overrides": over}
         proc = subprocess.run([sys.executable, __file__, "--one", json.dumps(job)],
                               capture_output=True, text=True)
         if proc.returncode != 0:
             sys.exit(f"trade: {scene} {budget} {label} failed:\n{proc.stderr}")
         res = json.loads(proc.stdout.strip().splitlines()[-1])
-        row = {"scene": scene, "budget": budget, "denoiser": den, "kind": kind, "config": label,
+        row = {"split": layout["split"], "scene": scene, "budget": budget, "denoiser": den,
+               "kind": kind, "config": label,
                "preset": preset, "seed": seed, "same_as": "", "note": "", **res,
                "rel_to_denoised": res["relmse_corrected"] / res["relmse_denoised"]}
         rows.append(row)

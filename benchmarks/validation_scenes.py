@@ -341,15 +341,25 @@ def main():
                 times[file] = render(path, samples, seed, denoise)
                 print("%s: %s (%d samples) in %.0f s" % (name, file, samples, times[file]),
                       flush=True)
+        # benchmarks/trade.py reads "split", "noisy" and "denoisers" (one case per denoiser).
+        path = os.path.join(folder, "manifest.json")
+        if os.path.isfile(path):  # a resumed run keeps the times of the files rendered before
+            with open(path) as f:
+                times = dict(json.load(f).get("render_seconds", {}), **times)
         manifest = {"scene": name, "split": "validation", "description": what,
                     "blender_version": bpy.app.version_string, "resolution": [args.size] * 2,
                     "budgets": args.budgets, "ref_spp": args.ref_spp,
-                    "denoisers": {"oidn": "ViewLayer.Combined (Cycles OpenImageDenoise)",
-                                  "bilateral": "Composite.Combined (Bilateral Blur of the noisy "
-                                               "image, albedo as determinator)"},
+                    "noisy": "ViewLayer.Noisy Image",
+                    "denoisers": {
+                        "oidn": {"pass": "ViewLayer.Combined",
+                                 "what": "Cycles' OpenImageDenoise, albedo + normal, Accurate"},
+                        "bilateral": {"pass": "Composite.Combined",
+                                      "what": "Bilateral Blur of the noisy image, albedo as "
+                                              "determinator"}},
                     "render_seconds": times}
-        with open(os.path.join(folder, "manifest.json"), "w") as f:
+        with open(path + ".tmp", "w") as f:
             json.dump(manifest, f, indent=1)
+        os.replace(path + ".tmp", path)
 
 
 if __name__ == "__main__":
