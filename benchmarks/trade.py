@@ -53,7 +53,7 @@ NAME = re.compile(r"^(?P<scene>.+?)(?:_(?P<spp>\d+)spp)?_A(?:_(?P<den>\w+))?\.ex
 
 
 Case = collections.namedtuple("Case", "scene budget denoiser a b ref")
-SHARED_LAYOUT = {"split": "tuning", "noisy": "ViewLayer.Combined", "denoised": "Composite.Combined"}
+SHARED_PASSES = {"noisy": "ViewLayer.Combined", "denoised": "Composite.Combined"}
 
 
 @functools.lru_cache(maxsize=None)
@@ -88,9 +88,8 @@ def case_layout(case):
     man = manifest(Path(case.a).parent)
     den = man.get("denoisers", {}).get(case.denoiser)
     split = "validation" if man.get("split") == "validation" else "tuning"
-    if den is None:
-        return dict(SHARED_LAYOUT, split=split)
-    return {"split": split, "noisy": man["noisy"], "denoised": den["pass"]}
+    passes = SHARED_PASSES if den is None else {"noisy": man["noisy"], "denoised": den["pass"]}
+    return dict(passes, split=split)
 
 
 def load_passes(path, layers):
