@@ -21,7 +21,6 @@ Writes <out>/oidn_blender_scene.csv and .md (and the renders, which are not comm
 
 import argparse
 import csv
-import math
 import os
 import platform
 import sys
@@ -37,6 +36,8 @@ import bpy  # noqa: E402
 
 sys.path.insert(0, str(REPO / "examples"))
 import render_example  # noqa: E402  (the scene)
+sys.path.insert(0, str(HERE))
+import trade  # noqa: E402  (the standard error)
 
 ADDON_NAME = "sspc_blender"
 FIELDS = ["scene", "budget", "preset", "seed", "seconds", "relmse_noisy", "relmse_oidn",
@@ -161,8 +162,7 @@ def table(rows, args):
         cells = []
         for preset in args.presets:
             v = [r["relmse_corrected"] for r in mine if r["preset"] == preset]
-            mean = sum(v) / len(v)
-            se = math.sqrt(sum((x - mean) ** 2 for x in v) / max(len(v) - 1, 1) / len(v))
+            mean, se = sum(v) / len(v), trade.standard_error(v)
             back = sum(r["denoised_share"] for r in mine if r["preset"] == preset) / len(v)
             cells.append("%.5f ± %.5f (%.3f×; %.0f %%)"
                          % (mean, se, mean / mine[0]["relmse_oidn"], 100 * back))

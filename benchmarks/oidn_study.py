@@ -20,7 +20,6 @@ Writes oidn_study.csv (row by row; a rerun skips the runs it holds) and oidn_stu
 """
 import argparse
 import csv
-import math
 import os
 import sys
 import time
@@ -130,9 +129,7 @@ def table(rows, args):
         cells = []
         for preset in args.presets:
             v = [r["relmse_corrected"] for r in mine if r["preset"] == preset]
-            mean = sum(v) / len(v)
-            se = (math.sqrt(sum((x - mean) ** 2 for x in v) / (len(v) - 1) / len(v))
-                  if len(v) > 1 else float("nan"))
+            mean, se = sum(v) / len(v), trade.standard_error(v)
             back = sum(r["denoised_share"] for r in mine if r["preset"] == preset) / len(v)
             secs = sum(float(r["seconds"]) for r in mine if r["preset"] == preset) / len(v)
             cells.append(f"{mean:.5f} ± {se:.5f} ({mean / mine[0]['relmse_oidn']:.3f}×; "

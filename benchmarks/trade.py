@@ -204,8 +204,18 @@ def seed_means(rows):
                     "denoised_share": mean("denoised_share"),
                     "relmse_denoised": rs[0]["relmse_denoised"],
                     "rel_to_denoised": mean("relmse_corrected") / rs[0]["relmse_denoised"],
+                    "se": standard_error([r["rel_to_denoised"] for r in rs]),
                     "row": rs[0]}
     return out
+
+
+def standard_error(values):
+    """Standard error of the mean of values (0 for fewer than two)."""
+    n = len(values)
+    if n < 2:
+        return 0.0
+    mean = sum(values) / n
+    return math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1) / n)
 
 
 def loaded(r):
@@ -276,6 +286,46 @@ def split_summary(rows, split):
                   f"| {sum(r > 1.0 for r in ratios)} of {len(ratios)} "
                   f"| {share} "
                   f"| {secs:.2f} | {fmt(case_mean(p, 'cpu_seconds'), '.2f')} | {ratio} |\n")
+    md.append(targets(means, cases, presets))
+    return "".join(md)
+
+
+def targets(means, cases, presets):
+    """Markdown: issue 22's targets on these cases, each with what it measured."""
+    if "paper" not in presets:
+        return ""
+    ratio = lambda c, p: means[(c, p)]["rel_to_denoised"]
+    # Cases where paper's gain stands out of its seed noise (mean + 2 SE below the input).
+    paper_wins = [c for c in cases if ratio(c, "paper") + 2 * means[(c, "paper")]["se"] < 1.0]
+    paper_gains = [c for c in cases if ratio(c, "paper") < 1.0]
+    name = lambda c: " ".join(x for x in c if x != "-")
+    md = ["\n| target | measured |\n|---|---|\n"]
+    for p in ("fast", "balanced", "auto"):
+        if p in presets:
+            worse = [c for c in cases if ratio(c, p) > 1.0]
+            listed = ", ".join(f"{name(c)} {ratio(c, p):.3f}" for c in worse)
+            md.append(f"| {p} not worse than the denoised input (seed mean), every case "
+                      f"| {len(cases) - len(worse)} of {len(cases)}"
+                      + (f"; worse: {listed}" if worse else "") + " |\n")
+    if "auto" in presets:
+        oidn = [c for c in cases if c[2] == "oidn"]
+        if oidn:
+            geo = math.exp(sum(math.log(ratio(c, "auto")) for c in oidn) / len(oidn))
+            md.append(f"| auto geo-mean corrected/denoised ≤ 0.6 on the OIDN cases "
+                      f"| {geo:.3f} over {len(oidn)} |\n")
+        behind = [c for c in paper_wins if ratio(c, "auto") > ratio(c, "paper")]
+        listed = ", ".join(f"{name(c)} {ratio(c, 'auto'):.3f} vs {ratio(c, 'paper'):.3f}"
+                           for c in behind)
+        md.append(f"| auto ≤ paper where paper beats the input by more than 2 seed SE "
+                  f"| {len(paper_wins) - len(behind)} of {len(paper_wins)}"
+                  + (f"; behind: {listed}" if behind else "") + " |\n")
+    if "fast" in presets and paper_gains:
+        gain = lambda p: sum(1.0 - ratio(c, p) for c in paper_gains) / len(paper_gains)
+        secs = lambda p: sum(means[(c, p)]["seconds"] for c in cases) / len(cases)
+        md.append(f"| fast keeps ≥ half of paper's gain where paper has one, at ≥ 10× its speed "
+                  f"| {gain('fast') / gain('paper'):.2f} of it over {len(paper_gains)} cases "
+                  f"({100 * gain('fast'):.1f} % against {100 * gain('paper'):.1f} %), "
+                  f"{secs('paper') / secs('fast'):.1f}× paper's speed (wall) |\n")
     return "".join(md)
 
 
@@ -458,6 +508,9 @@ def main():
                     help='presets to run (default "fast balanced paper"; "" for none)')
     ap.add_argument("--merge", help="an earlier trade.csv to merge the new runs into (a new "
                     "run replaces an old one of the same case, configuration and seed)")
+    ap.add_argument("--resume", action="store_true",
+                    help="with --merge: run only what the merged CSV lacks (an interrupted "
+                    "study goes on where it stopped)")
     ap.add_argument("--threads", type=int, default=0, help="0 = all cores")
     ap.add_argument("--quick", action="store_true", help="presets only, no sweeps")
     ap.add_argument("--epochs", type=int_list, default=[1, 2, 5, 10, 20, 40])
@@ -484,10 +537,17 @@ def main():
     jobs = [(c, k, s) for c in cases for k in configs(args) for s in seeds]
     if not jobs:
         sys.exit("trade: nothing to run (no presets, epochs or windows)")
-    old = read_csv(args.merge) if args.merge else []
     print(f"trade: {len(cases)} case(s) x {len(jobs) // len(cases) // len(seeds)} "
-          f"configuration(s) x {len(seeds)} seed(s) -> {out}"
-          + (f" (merged with {len(old)} rows of {args.merge})" if old else ""), flush=True)
+          f"configuration(s) x {len(seeds)} seed(s) -> {out}", flush=True)
+    old = read_csv(args.merge) if args.merge else []
+    if old:
+        print(f"trade: merged with {len(old)} rows of {args.merge}", flush=True)
+    if args.resume:
+        if not args.merge:
+            sys.exit("trade: --resume needs --merge CSV (the interrupted study's trade.csv)")
+        done = {(case_key(r), r["config"], int(r["seed"])) for r in old}
+        jobs = [(c, k, s) for c, k, s in jobs if (c[:3], k[1], s) not in done]
+        print(f"trade: --resume: {len(jobs)} run(s) left", flush=True)
     rows = []
 
     def merged():

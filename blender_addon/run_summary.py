@@ -41,9 +41,15 @@ class Summary:
         if not layers or not layers[0].get("estimates", {}).get("valid"):
             return ""
         e = layers[0]["estimates"]
-        return ("estimated relMSE of each half alone, no reference: denoised %.4g, "
-                "output %.4g%s"
-                % (e["denoised"], e["output"], "" if e["held_out"] else " (in-sample)"))
+        return ("estimated relMSE of each half alone, no reference: denoised %s, output %s%s"
+                % (estimate_value(e["denoised"]), estimate_value(e["output"]),
+                   "" if e["held_out"] else " (in-sample)"))
+
+
+def estimate_value(v):
+    """One estimate. An unbiased estimate of an error smaller than its noise can come out below
+    zero; "~0" says so instead of showing what reads like a negative error."""
+    return "~0 (%.2g)" % v if v < 0 else "%.4g" % v
 
 
 last_summary = None

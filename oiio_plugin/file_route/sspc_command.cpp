@@ -87,15 +87,24 @@ void detail(const Run& run, const std::string& text) {
     if (run.request.verbose) say(run.hooks, text);
 }
 
+// One estimate. An unbiased estimate of an error smaller than its noise can come out below
+// zero; "~0" says so instead of printing what reads like a negative error.
+std::string estimate_value(double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, v < 0.0 ? "~0 (%.2g)" : "%.4g", v);
+    return text;
+}
+
 // One line with the report's reference-free estimates, labelled as estimates.
 std::string estimate_text(const sspc::Report& r) {
     const sspc::ErrorEstimates& e = r.estimates;
     char text[256];
     std::snprintf(text, sizeof text,
                   "estimated relMSE of each half alone (half the samples, no reference; %s): "
-                  "noisy %.4g, denoised %.4g, corrected %.4g, output %.4g",
-                  e.held_out ? "held out" : "in-sample, optimistic for the correction", e.noisy,
-                  e.denoised, e.corrected, e.output);
+                  "noisy %s, denoised %s, corrected %s, output %s",
+                  e.held_out ? "held out" : "in-sample, optimistic for the correction",
+                  estimate_value(e.noisy).c_str(), estimate_value(e.denoised).c_str(),
+                  estimate_value(e.corrected).c_str(), estimate_value(e.output).c_str());
     std::string s = text;
     if (r.safety_net_whole_frame) {
         s += "; safety net: the whole frame back to the denoised image (the correction was not "

@@ -28,6 +28,9 @@ def test_same_pixels_as_the_command():
     # The operator's summary carries the reference-free estimates, labelled as such.
     summary = addon.run_summary.last_summary.text()
     assert "estimated relMSE of each half alone, no reference: denoised" in summary, summary
+    # An unbiased estimate of a tiny error can fall below zero: shown as ~0, not as an error.
+    assert addon.run_summary.estimate_value(-0.00059) == "~0 (-0.00059)"
+    assert addon.run_summary.estimate_value(0.1049) == "0.1049"
 
     options = addon.correction_options.correction_options(scene.sspc)
     assert options == {"preset": "fast", "threads": common.CHEAP["threads"], "epochs": 1,
