@@ -12,7 +12,8 @@ the corrected, denoised and noisy images against the reference.
 --seeds "0 1 2" repeats every configuration per seed (trade.md then adds seed averages and the
 presets' relMSE reductions relative to the denoised input); --presets "" and --epochs ""
 --windows "" leave those parts out; --merge old.csv adds the new runs to an earlier trade.csv
-(a new run replaces an old one of the same case, configuration and seed). A sweep point whose
+(a new run replaces an old one of the same case, configuration and seed); with --resume it
+runs only what that CSV lacks (an interrupted study goes on). A sweep point whose
 options are the paper preset's (epochs=20, window=19) is not run again where the paper preset's
 run of that case and seed exists (here or in --merge): its row is that run's (same options, seed
 and threads give bit-identical output), marked same_as=paper.
@@ -25,8 +26,8 @@ set of benchmarks/validation_scenes.py: Blender 4.5 files holding Cycles' OIDN i
 ViewLayer.Combined and a Bilateral Blur in Composite.Combined) gives one case per denoiser, with
 its "noisy" pass as the noisy image. The manifest's "split" says whether a scene is one the
 presets were tuned on (../shared/data: "shared") or not ("validation"); trade.md summarises
-the two sets apart. --data may name several folders. Writes trade.md, trade.csv and trade.png
-into --out.
+the two sets apart, with issue 22's targets. --data may name several folders. Writes
+trade.md, trade.csv and trade.png into --out.
 """
 import argparse
 import collections
@@ -219,9 +220,10 @@ def standard_error(values):
 
 
 def loaded(r):
-    """Whether a run was timed on a busy machine: a note, or a load above the core count."""
+    """Whether a run was timed on a busy machine: a note, or a 1-minute load above the core
+    count + 1 (the study's own runs keep the load near the core count on an idle machine)."""
     return bool(r.get("note")) or (r.get("load") not in ("", None)
-                                   and float(r["load"]) > (os.cpu_count() or 1))
+                                   and float(r["load"]) > (os.cpu_count() or 1) + 1)
 
 
 def fmt(v, spec):
@@ -275,7 +277,8 @@ def split_summary(rows, split):
     for p in presets:
         ratios = [means[(c, p)]["rel_to_denoised"] for c in cases]
         worst = max(zip(ratios, cases))
-        kept = f"{avg[p] / avg['paper']:.2f}" if "paper" in avg and avg["paper"] else ""
+        # Only meaningful where paper gains on average (else see the targets table).
+        kept = f"{avg[p] / avg['paper']:.2f}" if avg.get("paper", 0) > 0 else ""
         secs = case_mean(p, "seconds")
         ratio = f"{case_mean('paper', 'seconds') / secs:.1f}×" if "paper" in presets else ""
         share = case_mean(p, "denoised_share")  # "" for runs from before the safety net
@@ -366,7 +369,7 @@ def write_outputs(rows, out, args):
         f.write(preset_summary(rows))
         f.write(sweep_summary(rows))
         if any(loaded(r) for r in rows):
-            f.write("\n† timed on a busy machine (1-minute load above the core count, or the "
+            f.write("\n† timed on a busy machine (1-minute load above the core count + 1, or the "
                     "row's note): its wall seconds are not comparable with the others'.\n")
         f.write("\n## Every run\n\n"
                 "| scene | budget | denoiser | config | seed | s | CPU s | peak MiB "
@@ -461,7 +464,11 @@ def plot_split(ax, rows, mixed, plt, matplotlib):
     ax.xaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
     ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax.set_xlabel("wall time of sspc.correct [s] (log)")
-    ax.set_ylabel("relMSE corrected / relMSE denoised")
+    ratios = [r["rel_to_denoised"] for r in rows]
+    wide = max(ratios) > 10 * min(ratios)  # a preset far above its input: keep the rest apart
+    if wide:
+        ax.set_yscale("log")
+    ax.set_ylabel("relMSE corrected / relMSE denoised" + (" (log)" if wide else ""))
     ax.text(0.99, 0.01, "points: epochs (solid), window wN (dotted); peak RSS in trade.md",
             transform=ax.transAxes, ha="right", fontsize=6, color="grey")
     ax.grid(True, which="both", alpha=0.3)
