@@ -161,6 +161,11 @@ def case_key(r):
     return (r["scene"], r["budget"], r["denoiser"])
 
 
+def run_key(r):
+    """A row's run: its case, configuration and seed (a newer row of the same run replaces it)."""
+    return (case_key(r), r["config"], int(r["seed"]))
+
+
 def config_order(r):
     """Presets (fastest first), then the epoch sweep, then the window sweep, ascending."""
     kind = {"preset": 0, "epochs": 1, "window": 2}.get(r["kind"], 3)
@@ -208,6 +213,10 @@ def seed_means(rows):
                     "se": standard_error([r["rel_to_denoised"] for r in rs]),
                     "row": rs[0]}
     return out
+
+
+def geometric_mean(values):
+    return math.exp(sum(map(math.log, values)) / len(values))
 
 
 def standard_error(values):
@@ -284,7 +293,7 @@ def split_summary(rows, split):
         share = case_mean(p, "denoised_share")  # "" for runs from before the safety net
         share = "" if share == "" else f"{100 * share:.0f} %"
         md.append(f"| {p} | {100 * avg[p]:.1f} % | {kept} "
-                  f"| {math.exp(sum(map(math.log, ratios)) / len(ratios)):.3f} "
+                  f"| {geometric_mean(ratios):.3f} "
                   f"| {worst[0]:.3f} ({' '.join(x for x in worst[1] if x != '-')}) "
                   f"| {sum(r > 1.0 for r in ratios)} of {len(ratios)} "
                   f"| {share} "
@@ -313,7 +322,7 @@ def targets(means, cases, presets):
     if "auto" in presets:
         oidn = [c for c in cases if c[2] == "oidn"]
         if oidn:
-            geo = math.exp(sum(math.log(ratio(c, "auto")) for c in oidn) / len(oidn))
+            geo = geometric_mean([ratio(c, "auto") for c in oidn])
             md.append(f"| auto geo-mean corrected/denoised ≤ 0.6 on the OIDN cases "
                       f"| {geo:.3f} over {len(oidn)} |\n")
         behind = [c for c in paper_wins if ratio(c, "auto") > ratio(c, "paper")]
@@ -552,15 +561,14 @@ def main():
     if args.resume:
         if not args.merge:
             sys.exit("trade: --resume needs --merge CSV (the interrupted study's trade.csv)")
-        done = {(case_key(r), r["config"], int(r["seed"])) for r in old}
+        done = {run_key(r) for r in old}
         jobs = [(c, k, s) for c, k, s in jobs if (c[:3], k[1], s) not in done]
         print(f"trade: --resume: {len(jobs)} run(s) left", flush=True)
     rows = []
 
     def merged():
-        key = lambda r: (case_key(r), r["config"], int(r["seed"]))
-        new = {key(r) for r in rows}
-        return [r for r in old if key(r) not in new] + rows
+        new = {run_key(r) for r in rows}
+        return [r for r in old if run_key(r) not in new] + rows
 
     paper = paper_options()
     for n, (case, (kind, label, preset, over), seed) in enumerate(jobs, 1):
