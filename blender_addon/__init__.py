@@ -28,7 +28,7 @@ bl_info = {
 }
 
 from . import (backend, blender_version, compositor, correction_options,  # noqa: E402
-               denoiser_route, errors, jobs, operators, output_paths, properties,
+               denoiser_route, errors, farm, jobs, operators, output_paths, properties,
                result_image, run_summary, runner, scene_settings, seed_render, ui)
 
 if "_loaded" in globals():  # script reload: pick up edited submodules
@@ -37,7 +37,7 @@ if "_loaded" in globals():  # script reload: pick up edited submodules
     # Each after the modules it imports from.
     for _m in (errors, backend, blender_version, scene_settings, compositor, denoiser_route,
                output_paths, seed_render, result_image, properties, correction_options,
-               run_summary, jobs, runner, ui, operators):
+               run_summary, jobs, runner, farm, ui, operators):
         importlib.reload(_m)
 _loaded = True
 

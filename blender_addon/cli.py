@@ -4,10 +4,13 @@
     blender -b scene.blend -P blender_addon/cli.py -- --frames 1-10 [options]
     blender -b -P blender_addon/cli.py -- --seed-a A.exr --seed-b B.exr -o OUT.exr [options]
 
+    blender -b scene.blend -P blender_addon/cli.py -- --slurm DIR --frames 1-100 [--submit]
+
 The first form renders each frame twice (two seeds, half the samples each), post-corrects it
 and writes one multilayer EXR per frame to the scene's output path (or --output), numbered
 like Blender's own output; frames whose output exists are skipped unless --overwrite, so a
-killed job resumes where it stopped. The second corrects two existing seed files.
+killed job resumes where it stopped. The second corrects two existing seed files. The third
+writes the frames as a Slurm job graph (farm.py) whose tasks run this script with --stage.
 
 Options left out keep the scene's add-on settings (Properties > Render > Sampling > Render
 > Denoise > Self-Supervised Post-Correction, saved in the .blend). Uses the enabled add-on
@@ -108,6 +111,26 @@ def parse_args(argv, addon):
                    help="also write the result into <ViewLayer>.Combined")
     g.add_argument("--module-path", metavar="DIR",
                    help="folder holding the sspc Python package (e.g. <build>/python)")
+    s = p.add_argument_group("render farm: a Slurm job graph of the frames (farm.py)")
+    s.add_argument("--slurm", metavar="DIR",
+                   help="write the job graph of --frames (default: the scene's frame range) "
+                        "into DIR instead of rendering: render_A/B.sbatch, correct.sbatch, "
+                        "submit.sh")
+    s.add_argument("--submit", action="store_true", help="also run DIR/submit.sh (sbatch)")
+    s.add_argument("--chunk", type=int, default=1, metavar="N",
+                   help="frames per task (default 1)")
+    s.add_argument("--partition", default="", help="sbatch --partition (default: the "
+                                                   "cluster's)")
+    s.add_argument("--time", default="", metavar="LIMIT",
+                   help="sbatch --time of every task, e.g. 30 or 02:00:00")
+    s.add_argument("--mem", default="", metavar="SIZE", help="sbatch --mem, e.g. 8G")
+    s.add_argument("--cpus-per-task", type=int, default=0, metavar="N",
+                   help="sbatch --cpus-per-task; Blender then renders with N threads")
+    s.add_argument("--blender", metavar="PATH",
+                   help="the Blender executable on the nodes (default: this one)")
+    s.add_argument("--stage", choices=addon.runner.STAGES,
+                   help="one task of a job graph: render seed A or B of --frames beside "
+                        "their outputs, or correct those seed renders")
     f = p.add_argument_group("existing seed files instead of rendering")
     f.add_argument("--seed-a", metavar="A.exr")
     f.add_argument("--seed-b", metavar="B.exr")
@@ -127,6 +150,7 @@ def parse_args(argv, addon):
                                                       "inf" if high is None else high))
     if all(files) and args.frames:
         p.error("--frames renders; it does not go with --seed-a/--seed-b")
+    check_farm_args(p, args, addon, all(files))
     if args.frames:
         try:
             args.frame_list = parse_frames(args.frames)
@@ -135,6 +159,70 @@ def parse_args(argv, addon):
     else:
         args.frame_list = None
     return args
+
+
+def check_farm_args(p, args, addon, seed_files):
+    """Usage errors of --slurm and --stage (p.error exits)."""
+    if args.slurm and (seed_files or args.stage):
+        p.error("--slurm writes a job graph of frames; it does not go with %s"
+                % ("--stage" if args.stage else "--seed-a/--seed-b"))
+    if (args.slurm or args.stage) and args.overwrite:
+        p.error("--overwrite does not go with %s: a resubmitted graph redoes only what is "
+                "missing; delete the outputs to redo them"
+                % ("--slurm" if args.slurm else "--stage"))
+    if args.stage and seed_files:
+        p.error("--stage runs a task of a job graph; it does not go with --seed-a/--seed-b")
+    if not args.slurm:
+        given = [flag for flag, value, default in farm_flags(args) if value != default]
+        if given:
+            p.error("%s: only with --slurm" % ", ".join(given))
+        return
+    try:
+        addon.farm.check_settings(args.chunk, args.partition, args.time, args.mem,
+                                  args.cpus_per_task)
+    except addon.errors.SSPCError as e:
+        p.error(str(e))
+
+
+def farm_flags(args):
+    """(flag, value, default) of the options that only --slurm uses."""
+    return [("--submit", args.submit, False), ("--chunk", args.chunk, 1),
+            ("--partition", args.partition, ""), ("--time", args.time, ""),
+            ("--mem", args.mem, ""), ("--cpus-per-task", args.cpus_per_task, 0),
+            ("--blender", args.blender, None)]
+
+
+def option_overrides(args, addon):
+    """The correction options given on this command line, as flags for the farm's tasks."""
+    flags = []
+    if args.preset:
+        flags += ["--preset", args.preset]
+    for name in addon.properties.ENGINE_OPTIONS:
+        value, flag = getattr(args, name), "--" + name.replace("_", "-")
+        if isinstance(value, bool):
+            flags.append(flag if value else "--no-" + flag[2:])
+        elif value is not None:
+            flags += [flag, str(value)]
+    if args.visibility_pass:
+        flags += ["--visibility-pass", args.visibility_pass]
+    for flag in ("replace_combined", "keep_seeds"):
+        if getattr(args, flag):
+            flags.append("--" + flag.replace("_", "-"))
+    return flags
+
+
+def write_job_graph(scene, view_layer, args, addon):
+    """--slurm: writes (and with --submit submits) the job graph; returns the exit status."""
+    frames = args.frame_list or addon.runner.frame_list(scene)
+    submit = addon.farm.write_scene_graph(
+        scene, view_layer, args.slurm, frames, option_overrides(args, addon), chunk=args.chunk,
+        partition=args.partition, time_limit=args.time, memory=args.mem,
+        cpus_per_task=args.cpus_per_task, blender=args.blender or "")
+    print("sspc: wrote the job graph of %d frame%s: %s"
+          % (len(frames), "" if len(frames) == 1 else "s", submit), flush=True)
+    if args.submit:
+        print(addon.farm.submit(submit), flush=True)
+    return 0
 
 
 def apply_settings(settings, args, addon):
@@ -184,13 +272,18 @@ def main(argv):
                       else scene.view_layers[0])
     apply_settings(scene.sspc, args, addon)
     try:
+        if args.slurm:
+            return write_job_graph(scene, view_layer, args, addon)
         if args.seed_a:
             run = addon.runner.FilesRun(scene, args.seed_a, args.seed_b, args.corrected,
                                         args.view_layer or "")
         else:
             frames = args.frame_list or [scene.frame_current]
-            run = addon.runner.FramesRun(scene, view_layer, frames,
-                                         overwrite=scene.sspc.overwrite)
+            # A farm task never redoes what exists, whatever the .blend's Overwrite says:
+            # that is what makes a resubmitted graph finish only what is missing.
+            overwrite = False if args.stage else scene.sspc.overwrite
+            run = addon.runner.FramesRun(scene, view_layer, frames, overwrite=overwrite,
+                                         stage=args.stage)
         summary = run.run_to_end()
     except (addon.errors.SSPCError, addon.backend.ModuleMissing) as e:
         print("sspc: error: %s" % e, file=sys.stderr, flush=True)

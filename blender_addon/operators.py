@@ -13,7 +13,7 @@ import traceback
 import bpy
 from bpy.props import BoolProperty, IntProperty, StringProperty
 
-from . import backend, runner, ui
+from . import backend, farm, runner, ui
 from .errors import SSPCError
 
 _USER_ERRORS = (SSPCError, backend.ModuleMissing)
@@ -207,6 +207,34 @@ class SSPC_OT_correct_files(_SSPCOperator, bpy.types.Operator):
                                self.view_layer)
 
 
+class SSPC_OT_write_slurm_graph(bpy.types.Operator):
+    bl_idname = "sspc.write_slurm_graph"
+    bl_label = "Write Slurm Job Graph"
+    bl_description = ("Write the frame range as sbatch scripts for a Slurm render farm: two "
+                      "render arrays (seeds A and B) and a correction array that waits for "
+                      "both, with the saved .blend's settings (Frames per Task, Partition, "
+                      "...); submit.sh submits them")
+    bl_options = {"REGISTER"}
+
+    def execute(self, context):
+        scene = context.scene
+        f = scene.sspc.farm
+        try:
+            if not bpy.data.filepath or bpy.data.is_dirty:
+                raise SSPCError("Save the .blend first: the farm's tasks render the file as "
+                                "it is saved")
+            submit = farm.write_scene_graph(
+                scene, context.view_layer, f.folder, runner.frame_list(scene), chunk=f.chunk,
+                partition=f.partition.strip(), time_limit=f.time_limit.strip(),
+                memory=f.memory.strip(), cpus_per_task=f.cpus_per_task, blender=f.blender)
+        except _USER_ERRORS as e:
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
+        self.report({"INFO"}, "SSPC: wrote the Slurm job graph; submit it with: bash %s"
+                    % submit)
+        return {"FINISHED"}
+
+
 class SSPC_OT_cancel(bpy.types.Operator):
     bl_idname = "sspc.cancel"
     bl_label = "Cancel Post-Correction"
@@ -226,7 +254,7 @@ class SSPC_OT_cancel(bpy.types.Operator):
 
 
 classes = (SSPC_OT_render_frame, SSPC_OT_render_animation, SSPC_OT_correct_files,
-           SSPC_OT_cancel)
+           SSPC_OT_write_slurm_graph, SSPC_OT_cancel)
 
 
 def register():

@@ -21,11 +21,17 @@ def output_path(scene, settings, frame):
     """The corrected EXR of `frame`: the scene's output path (or the panel's), numbered and
     suffixed the way Blender numbers its own multilayer EXR output. Reads no more than the
     path (the panel calls it while drawing, when nothing may be written)."""
+    return os.path.abspath(frame_path(output_pattern(scene, settings), frame))
+
+
+def output_pattern(scene, settings):
+    """The output path pattern of the corrected EXRs ('#' for the frame digits), absolute
+    ('//' resolved against the .blend's folder)."""
     pattern = settings.output_path.strip() or scene.render.filepath
     if not pattern:
         raise SSPCError("No output path: set Output Properties > Output or the panel's "
                         "Output Path")
-    return os.path.abspath(frame_path(pattern, frame))
+    return os.path.abspath(bpy.path.abspath(pattern))
 
 
 _HASHES = re.compile(r"#+")
@@ -49,9 +55,16 @@ def frame_path(pattern, frame):
     return os.path.join(head, tail)
 
 
+#: The two halves of a frame: seed A renders with the scene's seed s, seed B with s + 1.
+HALVES = ("A", "B")
+
+
 def seed_keep_paths(output):
+    """Where the halves of the frame whose corrected EXR is `output` are kept (Keep Seed
+    Renders; a farm's render tasks put them there for its correction tasks), in HALVES
+    order: "<output stem>.seed_A.exr", "<output stem>.seed_B.exr"."""
     stem = output[:-4] if output.lower().endswith(".exr") else output
-    return stem + ".seed_A.exr", stem + ".seed_B.exr"
+    return tuple("%s.seed_%s.exr" % (stem, half) for half in HALVES)
 
 
 # The seed-render folder of one frame: ".sspc-<frame>-<host>-<pid>-<random>" beside the
@@ -90,12 +103,20 @@ def remove_debris(out_dir):
 
 
 class FramePlan:
-    """Everything one frame needs; workdir holds the seed renders until cleanup()."""
+    """Everything one frame needs; workdir holds the seed renders until cleanup(). With
+    `kept_seeds` (a farm's correction task) the seeds are instead the kept renders beside the
+    output, made by the render tasks, and there is no workdir."""
 
-    def __init__(self, frame, output, route):
+    def __init__(self, frame, output, route, kept_seeds=False):
         self.frame = frame
         self.output = output
         self.route = route
+        self.kept_seeds = kept_seeds
+        self.removed_debris = []
+        self.workdir = None
+        if kept_seeds:
+            self.seed_a, self.seed_b = seed_keep_paths(output)
+            return
         out_dir = os.path.dirname(output)
         try:
             os.makedirs(out_dir, exist_ok=True)
@@ -107,11 +128,25 @@ class FramePlan:
         self.seed_a = os.path.join(self.workdir, "seed_A.exr")
         self.seed_b = os.path.join(self.workdir, "seed_B.exr")
 
-    def keep_seeds(self):
-        a, b = seed_keep_paths(self.output)
-        os.replace(self.seed_a, a)
-        os.replace(self.seed_b, b)
-        return a, b
+    def seed_path(self, half):
+        """The seed render of `half` ("A" or "B")."""
+        return (self.seed_a, self.seed_b)[HALVES.index(half)]
+
+    def keep_seeds(self, halves=HALVES):
+        """Moves the seed renders of `halves` beside the output (seed_keep_paths); a rename,
+        so a kept seed is always a complete file. Returns their paths."""
+        kept = seed_keep_paths(self.output)
+        for half in halves:
+            i = HALVES.index(half)
+            if self.seed_path(half) != kept[i]:
+                os.replace(self.seed_path(half), kept[i])
+        return tuple(kept[HALVES.index(half)] for half in halves)
+
+    def remove_kept_seeds(self):
+        """Deletes the kept seed renders a farm's correction read (its output is written)."""
+        for path in seed_keep_paths(self.output):
+            if os.path.exists(path):
+                os.remove(path)
 
     def cleanup(self):
         if self.workdir and os.path.isdir(self.workdir):

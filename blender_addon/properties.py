@@ -129,6 +129,36 @@ def option_property(option_name, **extra):
     return IntProperty(default=default, description=doc, **bounds, **extra)
 
 
+class SSPC_PG_farm(bpy.types.PropertyGroup):
+    """The Slurm job graph the Write Slurm Job Graph operator writes (scene.sspc.farm; the
+    command line's --slurm takes the same settings as flags)."""
+
+    folder: StringProperty(
+        name="Job Folder", subtype="DIR_PATH", default="//slurm/",
+        description="Where the sbatch scripts and the tasks' logs go ('//': beside the .blend)")
+    chunk: IntProperty(
+        name="Frames per Task", default=1, min=1,
+        description="Frames each render and correction task does: more frames start Blender "
+                    "and wait for the scheduler less often, fewer spread wider")
+    partition: StringProperty(
+        name="Partition", default="",
+        description="sbatch --partition of every task (empty: the cluster's default)")
+    time_limit: StringProperty(
+        name="Time Limit", default="",
+        description="sbatch --time of every task, e.g. 30 (minutes) or 02:00:00 (empty: the "
+                    "partition's)")
+    memory: StringProperty(
+        name="Memory", default="",
+        description="sbatch --mem of every task, e.g. 8G (empty: the cluster's default)")
+    cpus_per_task: IntProperty(
+        name="CPUs per Task", default=0, min=0,
+        description="sbatch --cpus-per-task; Blender then renders with that many threads (0: "
+                    "the cluster's default)")
+    blender: StringProperty(
+        name="Blender on Nodes", subtype="FILE_PATH", default="",
+        description="The Blender executable the nodes run (empty: this Blender)")
+
+
 class SSPC_PG_settings(bpy.types.PropertyGroup):
     """Settings of the post-correction (scene.sspc)."""
 
@@ -198,6 +228,10 @@ class SSPC_PG_settings(bpy.types.PropertyGroup):
                     "previous input back and removes the node. The two seed renders always "
                     "use your own compositing")
 
+    farm: PointerProperty(
+        type=SSPC_PG_farm, name="Render Farm",
+        description="How Write Slurm Job Graph splits the frame range into render-farm tasks")
+
     def effective(self):
         """The TUNING_OPTIONS the correction will use."""
         if self.use_custom:
@@ -237,7 +271,7 @@ def _wrap(text, width):
     return textwrap.wrap(text, width) or [""]
 
 
-classes = (SSPC_PG_settings, SSPC_AddonPreferences)
+classes = (SSPC_PG_farm, SSPC_PG_settings, SSPC_AddonPreferences)
 
 
 def register():

@@ -11,6 +11,8 @@ class Summary:
 
     def __init__(self):
         self.written = []  # (frame, path)
+        # What was done to the frames written ("rendered (seed A)": a farm's render task).
+        self.action = "corrected"
         self.skipped = []  # (frame, path) that existed already
         self.cancelled = False
         self.route = None
@@ -21,7 +23,8 @@ class Summary:
         if self.written and len(frames) < len(self.written):  # files corrected
             parts = ["wrote %s" % self.written[-1][1]]
         else:
-            parts = ["%d frame%s corrected" % (len(frames), "" if len(frames) == 1 else "s")]
+            parts = ["%d frame%s %s" % (len(frames), "" if len(frames) == 1 else "s",
+                                        self.action)]
             if self.written:
                 parts[0] += " (last: %s)" % self.written[-1][1]
         if self.skipped:

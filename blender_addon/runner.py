@@ -122,14 +122,26 @@ class _Run:
         return True
 
 
+#: The tasks of a farm's job graph (farm.py), each a FramesRun stage: render one half of each
+#: frame and keep it beside the output, or correct the kept halves. None: the whole frame.
+RENDER_STAGES = output_paths.HALVES
+CORRECT_STAGE = "correct"
+STAGES = RENDER_STAGES + (CORRECT_STAGE,)
+
+
 class FramesRun(_Run):
     """Render two seeds per frame, correct, write the EXR; frames whose output exists are
-    skipped unless overwrite."""
+    skipped unless overwrite. `stage` runs one task of a farm's job graph instead (STAGES):
+    "A"/"B" renders that half of each frame to its kept path (skipped when it is there), and
+    "correct" corrects the kept halves and removes them (unless Keep Seed Renders)."""
 
-    def __init__(self, scene, view_layer, frames, overwrite=None):
+    def __init__(self, scene, view_layer, frames, overwrite=None, stage=None):
         super().__init__(scene.sspc)
+        if stage is not None and stage not in STAGES:
+            raise SSPCError("Unknown stage %r (have: %s)" % (stage, ", ".join(STAGES)))
         self.scene = scene
         self.view_layer = view_layer
+        self.stage = stage
         self.overwrite = self.settings.overwrite if overwrite is None else bool(overwrite)
         self.route = denoiser_route.choose_route(scene, view_layer)
         self.summary.route = self.route.text
@@ -139,7 +151,10 @@ class FramesRun(_Run):
             self.settings, view_layer.name if self.view_layers == [view_layer] else "all")
         self.queue = collections.deque(frames)
         self.frames = list(frames)
-        self.load_module()
+        if stage in RENDER_STAGES:
+            self.summary.action = "rendered (seed %s)" % stage
+        else:
+            self.load_module()
         self.log("denoiser: %s" % self.route.text)
         if len(self.view_layers) > 1:
             self.log("view layers: %s" % ", ".join(vl.name for vl in self.view_layers))
@@ -163,12 +178,21 @@ class FramesRun(_Run):
                 self.summary.skipped.append((frame, output))
                 self.log("frame %d: %s exists, skipped" % (frame, output))
                 continue
-            self.plan = output_paths.FramePlan(frame, output, self.route)
+            if self.stage in RENDER_STAGES:
+                self._render_half(frame, output)
+                if sync:
+                    continue
+                return RUNNING
+            self.plan = output_paths.FramePlan(frame, output, self.route,
+                                               kept_seeds=self.stage == CORRECT_STAGE)
             for path in self.plan.removed_debris:
                 self.log("removed %s, left by an interrupted run" % path)
             try:
-                seed_render.render_seeds(self.scene, self.view_layers, self.settings,
-                                         self.plan, log=self.log)
+                if self.stage == CORRECT_STAGE:
+                    self._check_kept_seeds()
+                else:
+                    seed_render.render_seeds(self.scene, self.view_layers, self.settings,
+                                             self.plan, log=self.log)
                 self._start_job(self.plan.seed_a, self.plan.seed_b, output, self.options,
                                 "frame %d" % frame, sync)
             except BaseException:
@@ -180,6 +204,32 @@ class FramesRun(_Run):
         self._complete()
         return FINISHED
 
+    def _render_half(self, frame, output):
+        """Stage "A"/"B": renders that half of `frame` beside `output`, unless it is there."""
+        kept = output_paths.seed_keep_paths(output)[RENDER_STAGES.index(self.stage)]
+        if os.path.exists(kept) and not self.overwrite:
+            self.summary.skipped.append((frame, kept))
+            self.log("frame %d: %s exists, skipped" % (frame, kept))
+            return
+        self.plan = output_paths.FramePlan(frame, output, self.route)
+        for path in self.plan.removed_debris:
+            self.log("removed %s, left by an interrupted run" % path)
+        try:
+            seed_render.render_seeds(self.scene, self.view_layers, self.settings, self.plan,
+                                     log=self.log, halves=(self.stage,))
+            self.plan.keep_seeds(halves=(self.stage,))
+        finally:
+            self.plan.cleanup()
+            self.plan = None
+        self.summary.written.append((frame, kept))
+        self.log("frame %d: rendered %s" % (frame, kept))
+
+    def _check_kept_seeds(self):
+        missing = [p for p in (self.plan.seed_a, self.plan.seed_b) if not os.path.isfile(p)]
+        if missing:
+            raise SSPCError("Frame %d: no seed render %s (its render task has not completed)"
+                            % (self.plan.frame, " or ".join(missing)))
+
     def _finish_frame(self):
         plan = self.plan
         try:
@@ -187,6 +237,8 @@ class FramesRun(_Run):
                 self.summary.written.append((plan.frame, plan.output))
                 if self.settings.keep_seeds:
                     plan.keep_seeds()
+                elif plan.kept_seeds:
+                    plan.remove_kept_seeds()
             else:
                 self.queue.clear()
         finally:
@@ -194,7 +246,7 @@ class FramesRun(_Run):
             self.plan = None
 
     def _complete(self):
-        if self.summary.written:
+        if self.summary.written and self.stage not in RENDER_STAGES:
             result_image.load_result(self.scene, self.settings, self.summary.written[-1][1],
                                      self.view_layer.name)
         self.log(self.summary.text())

@@ -12,6 +12,7 @@ import os
 import bpy
 
 from . import compositor
+from .output_paths import HALVES
 from .errors import SSPCError
 from .scene_settings import SceneSettings
 
@@ -25,10 +26,11 @@ def render_still(scene):
     return bpy.ops.render.render(write_still=True, scene=scene.name)
 
 
-def render_seeds(scene, view_layers, settings, plan, log=None):
-    """Renders plan.frame twice (seeds s and s+1, half the samples each) into plan's seed
-    files, with the passes the correction reads on for each of `view_layers`. Every changed
-    setting is restored before this returns or raises."""
+def render_seeds(scene, view_layers, settings, plan, log=None, halves=HALVES):
+    """Renders plan.frame once per half in `halves` (seed A: the scene's seed s, B: s + 1;
+    half the samples each) into plan's seed files, with the passes the correction reads on
+    for each of `view_layers`. A farm's render task renders one half; a frame run both.
+    Every changed setting is restored before this returns or raises."""
     render, cycles = scene.render, scene.cycles
     base_seed = cycles.seed
     with SceneSettings(scene) as s, compositor.user_compositing(scene):
@@ -46,7 +48,8 @@ def render_seeds(scene, view_layers, settings, plan, log=None):
                 s.set(view_layer, "use_pass_ambient_occlusion", True)
         if plan.route.disable_cycles_denoising:
             s.set(cycles, "use_denoising", False)
-        for path, seed in ((plan.seed_a, base_seed), (plan.seed_b, base_seed + 1)):
+        for half in halves:
+            path, seed = plan.seed_path(half), base_seed + HALVES.index(half)
             s.set(cycles, "seed", seed)
             s.set(render, "filepath", path)
             if log:

@@ -207,7 +207,38 @@ class SSPC_PT_post_correction_render(_PostCorrectionPanel, bpy.types.Panel):
         return super().poll(context) and not _under_cycles_denoise(context)
 
 
-classes = (SSPC_PT_post_correction, SSPC_PT_post_correction_render)
+class SSPC_PT_render_farm(bpy.types.Panel):
+    """The Slurm job graph of the frame range (farm.py), under the post-correction panel."""
+
+    bl_idname = "SSPC_PT_render_farm"
+    bl_label = "Render Farm (Slurm)"
+    bl_space_type = "PROPERTIES"
+    bl_region_type = "WINDOW"
+    bl_context = "render"
+    bl_parent_id = "SSPC_PT_post_correction"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    @classmethod
+    def poll(cls, context):
+        return context.scene is not None and hasattr(context.scene, "sspc")
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        scene = context.scene
+        f = scene.sspc.farm
+        layout.active = scene.sspc.enabled
+        col = layout.column()
+        for name in ("folder", "chunk", "partition", "time_limit", "memory", "cpus_per_task",
+                     "blender"):
+            col.prop(f, name)
+        _wrapped(layout, "Frames %d-%d; the tasks render the saved .blend with its settings"
+                 % (scene.frame_start, scene.frame_end), icon="INFO")
+        layout.operator("sspc.write_slurm_graph", icon="NETWORK_DRIVE")
+
+
+classes = (SSPC_PT_post_correction, SSPC_PT_post_correction_render, SSPC_PT_render_farm)
 
 
 def register():

@@ -20,6 +20,8 @@ packages=(
     # recommends it, and recommends are not installed here.
     ocl-icd-opencl-dev
     blender xvfb python3-matplotlib
+    # The render-farm test: a one-node Slurm cluster on loopback (tests/farm).
+    munge slurm-wlm
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -62,3 +62,10 @@ find_program(SSPC_BLENDER_EXECUTABLE blender)
 if(TARGET sspc_python)
     add_subdirectory(blender)
 endif()
+
+# The render-farm route on a one-node Slurm cluster on loopback (ctest -L farm): needs Debian's
+# Blender executable, the Python module and root (scripts/install_deps.sh installs munge and
+# slurm-wlm).
+if(TARGET sspc_python AND SSPC_BLENDER_EXECUTABLE)
+    add_subdirectory(farm)
+endif()

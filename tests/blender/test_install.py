@@ -13,9 +13,10 @@ import common  # noqa: E402
 
 WORK = common.test_dir("install")
 
-OPERATORS = ("render_frame", "render_animation", "correct_files", "cancel")
-CLASSES = ("SSPC_PT_post_correction", "SSPC_PT_post_correction_render", "SSPC_OT_render_frame",
-           "SSPC_OT_render_animation", "SSPC_OT_correct_files", "SSPC_OT_cancel")
+OPERATORS = ("render_frame", "render_animation", "correct_files", "write_slurm_graph", "cancel")
+CLASSES = ("SSPC_PT_post_correction", "SSPC_PT_post_correction_render", "SSPC_PT_render_farm",
+           "SSPC_OT_render_frame", "SSPC_OT_render_animation", "SSPC_OT_correct_files",
+           "SSPC_OT_write_slurm_graph", "SSPC_OT_cancel")
 
 
 def registered():

@@ -20,7 +20,7 @@ addon = common.install_addon(WORK)
 scene = bpy.context.scene
 
 CYCLES_DENOISE = "CYCLES_RENDER_PT_sampling_render_denoise"
-PANELS = ("SSPC_PT_post_correction", "SSPC_PT_post_correction_render")
+PANELS = ("SSPC_PT_post_correction", "SSPC_PT_post_correction_render", "SSPC_PT_render_farm")
 # The engine's and the paper's words, which an artist's panel does without.
 RESEARCH_WORDS = re.compile(r"epoch|window|combination|eq\.|bandwidth|patch|stride|hidden|"
                             r"cross-bilateral|network|\bsetting [A-D]\b", re.IGNORECASE)
@@ -118,6 +118,7 @@ def descriptions():
         panel = getattr(bpy.types, name)
         found.append((name, getattr(panel, "bl_description", panel.__doc__ or "")))
     of_struct("scene.sspc", scene.sspc.bl_rna)
+    of_struct("scene.sspc.farm", scene.sspc.farm.bl_rna)
     of_struct("preferences", bpy.context.preferences.addons[common.ADDON_NAME]
               .preferences.bl_rna)
     return found
@@ -193,7 +194,25 @@ def test_override_starts_from_the_chosen_presets_values():
 
 
 checks = common.Checks()
+def test_farm_panel():
+    farm = bpy.types.SSPC_PT_render_farm
+    assert farm.bl_parent_id == "SSPC_PT_post_correction" and farm.poll(bpy.context)
+    texts = drawn_texts(farm)
+    for label in ("Job Folder", "Frames per Task", "Partition", "Time Limit", "Memory",
+                  "CPUs per Task", "Blender on Nodes"):
+        assert label in texts, (label, texts)
+    # The farm renders the .blend as saved: an unsaved scene is refused, naming the fix.
+    assert not bpy.data.filepath
+    try:
+        bpy.ops.sspc.write_slurm_graph()
+    except RuntimeError as e:
+        assert "Save the .blend first" in str(e), e
+    else:
+        raise AssertionError("write_slurm_graph wrote a graph of an unsaved scene")
+
+
 checks.run(test_panel_is_under_cycles_denoise)
+checks.run(test_farm_panel)
 checks.run(test_panel_is_top_level_without_cycles)
 checks.run(test_tooltips_are_one_line)
 checks.run(test_artists_words)

@@ -51,6 +51,8 @@ NOT_RUN = {
     "cmake -S . -B build-asan": "the sanitizer build, minutes long; scripts/test.sh makes it",
     "cmake --build build-asan": "the sanitizer build and its tests; scripts/test.sh runs them",
     "scripts/fuzz.sh": "needs clang and runs for minutes; not part of CI",
+    "bash farm/submit.sh": "needs a Slurm cluster: tests/farm/test_slurm_graph.py submits such "
+                           "a graph to one on loopback",
 }
 
 #: The README's names for a user's files -> what they are in the scratch folder.
