@@ -37,9 +37,7 @@ _NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
 
 
 def chunks_of(frames, chunk):
-    """`frames` in consecutive chunks of `chunk` frames (the last may be shorter)."""
-    if chunk < 1:
-        raise SSPCError("Chunk size %d: must be at least 1 frame" % chunk)
+    """`frames` in consecutive chunks of `chunk` (>= 1) frames (the last may be shorter)."""
     return [frames[i:i + chunk] for i in range(0, len(frames), chunk)]
 
 

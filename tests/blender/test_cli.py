@@ -57,6 +57,17 @@ def test_cli_errors():
     p = blender(BLEND, "-P", CLI, "--", "--preset", "auto", "--time-budget", "-1")
     assert p.returncode == 2 and "--time-budget -1.0: must be in [0.0, inf]" in p.stderr, \
         (p.returncode, p.stderr)
+    # The farm's flags: checked before anything is written.
+    graph = os.path.join(WORK, "graph")
+    for args, message in ((["--chunk", "2"], "--chunk: only with --slurm"),
+                          (["--slurm", graph, "--time", "1h"], "Time limit '1h'"),
+                          (["--slurm", graph, "--mem", "8 GB"], "Memory '8 GB'"),
+                          (["--slurm", graph, "--chunk", "0"], "Chunk size 0"),
+                          (["--slurm", graph, "--overwrite"], "--overwrite does not go with"),
+                          (["--stage", "A", "--overwrite"], "--overwrite does not go with")):
+        p = blender(BLEND, "-P", CLI, "--", *args)
+        assert p.returncode == 2 and message in p.stderr, (args, p.returncode, p.stderr)
+    assert not os.path.exists(graph)
     p = blender(NO_DENOISER_BLEND, "-P", CLI, "--", "--output",
                 os.path.join(WORK, "none", "x_"), *CHEAP_ARGS)
     assert p.returncode == 1 and "No denoiser" in p.stderr, (p.returncode, p.stderr)
