@@ -193,7 +193,6 @@ def test_override_starts_from_the_chosen_presets_values():
     s.use_custom, s.preset = False, "BALANCED"
 
 
-checks = common.Checks()
 def test_farm_panel():
     farm = bpy.types.SSPC_PT_render_farm
     assert farm.bl_parent_id == "SSPC_PT_post_correction" and farm.poll(bpy.context)
@@ -211,6 +210,7 @@ def test_farm_panel():
         raise AssertionError("write_slurm_graph wrote a graph of an unsaved scene")
 
 
+checks = common.Checks()
 checks.run(test_panel_is_under_cycles_denoise)
 checks.run(test_farm_panel)
 checks.run(test_panel_is_top_level_without_cycles)
