@@ -31,14 +31,14 @@ from loopback_slurm import LoopbackCluster  # noqa: E402
 CLI = os.path.join(REPO, "blender_addon", "cli.py")
 
 
-def blender(*args, env=None):
+def blender(*args):
+    """Runs Blender headless; returns (wall seconds, what it printed)."""
     cmd = ["blender", "-b", "--factory-startup"] + list(args)
     start = time.monotonic()
-    p = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
         raise SystemExit("%s failed:\n%s" % (" ".join(cmd), p.stderr[-2000:]))
-    blender.stdout = p.stdout
-    return time.monotonic() - start
+    return time.monotonic() - start, p.stdout
 
 
 def graph_seconds(cluster, submit):
@@ -62,17 +62,17 @@ def main():
             str(a.size), str(a.samples), str(a.frames))
     frames = "1-%d" % a.frames
     options = ["--preset", a.preset]
-    direct = blender(blend, "-P", CLI, "--", "--frames", frames, "--output",
-                     os.path.join(work, "direct", "f_####"), *options)
+    direct, printed = blender(blend, "-P", CLI, "--", "--frames", frames, "--output",
+                              os.path.join(work, "direct", "f_####"), *options)
     correction = statistics.median(
-        float(t) for t in re.findall(r"corrected in ([0-9.]+) s", blender.stdout))
+        float(t) for t in re.findall(r"corrected in ([0-9.]+) s", printed))
     # A task with nothing to do: Blender's start, the .blend, the add-on.
     idle = statistics.median(
         blender(blend, "-P", CLI, "--", "--stage", "A", "--frames", "1", "--output",
-                os.path.join(work, "direct", "f_####"), *options) for _ in range(5))
+                os.path.join(work, "direct", "f_####"), *options)[0] for _ in range(5))
     rows = []
-    with LoopbackCluster(os.path.join(tempfile.mkdtemp(prefix="sspc_slurm_"))) as cluster:
-        for chunk in sorted({1, 2, 4, a.frames}):
+    with LoopbackCluster(tempfile.mkdtemp(prefix="sspc_slurm_")) as cluster:
+        for chunk in sorted({c for c in (1, 2, 4) if c < a.frames} | {a.frames}):
             folder = os.path.join(work, "graph_%d" % chunk)
             blender(blend, "-P", CLI, "--", "--slurm", folder, "--frames", frames, "--chunk",
                     str(chunk), "--output", os.path.join(work, "farm_%d" % chunk, "f_####"),

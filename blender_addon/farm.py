@@ -25,8 +25,15 @@ import bpy
 from . import backend, output_paths, runner
 from .errors import SSPCError
 
-SCRIPTS = tuple("render_%s.sbatch" % half for half in runner.RENDER_STAGES) + (
-    "correct.sbatch", "submit.sh")
+JOB_NAME = "sspc"  # the prefix of every job's name: sspc-render-A, sspc-render-B, sspc-correct
+
+
+def script_name(stage):
+    """The sbatch script of the array that runs `stage` (runner.STAGES)."""
+    return "correct.sbatch" if stage == runner.CORRECT_STAGE else "render_%s.sbatch" % stage
+
+
+SCRIPTS = tuple(script_name(stage) for stage in runner.STAGES) + ("submit.sh",)
 
 # What sbatch accepts for --time (minutes, MM:SS, HH:MM:SS, D-HH[:MM[:SS]]) and --mem
 # (a number with an optional K/M/G/T suffix), checked here so that a typo fails when the graph
@@ -102,7 +109,7 @@ def _task_script(what, stage, blend, chunks, blender, cli, task_args, header, cp
              "--stage %s --frames \"$frames\"" % stage]
     # The task's arguments, one option (flag and value) a line.
     for arg in task_args:
-        if arg.startswith("--") or len(lines) == 2:
+        if arg.startswith("--"):
             lines.append(shlex.quote(arg))
         else:
             lines[-1] += " " + shlex.quote(arg)
@@ -119,7 +126,6 @@ exec %(command)s
 
 
 def _submit_script(blend, frames, chunks):
-    renders = ["render_%s.sbatch" % half for half in runner.RENDER_STAGES]
     lines = ["#!/bin/bash",
              "# Submits the sspc job graph of %s: frames %s in %d task%s per array."
              % (blend, frames_text(frames), len(chunks), "" if len(chunks) == 1 else "s"),
@@ -130,13 +136,13 @@ def _submit_script(blend, frames, chunks):
              "set -euo pipefail",
              'cd "$(dirname "$0")"']
     ids = []
-    for half, script in zip(runner.RENDER_STAGES, renders):
+    for half in runner.RENDER_STAGES:
         var = half.lower()
         ids.append("$" + var)
-        lines.append('%s=$(sbatch --parsable "$@" %s)' % (var, script))
+        lines.append('%s=$(sbatch --parsable "$@" %s)' % (var, script_name(half)))
         lines.append("%s=${%s%%%%;*}  # \"jobid;cluster\" -> jobid" % (var, var))
     lines.append('c=$(sbatch --parsable "$@" --dependency=aftercorr:%s --kill-on-invalid-dep=yes '
-                 'correct.sbatch)' % ":".join(ids))
+                 '%s)' % (":".join(ids), script_name(runner.CORRECT_STAGE)))
     lines.append("c=${c%%;*}")
     lines.append('echo "sspc: submitted %s, correction $c"'
                  % ", ".join("render %s %s" % (half, var)
@@ -159,12 +165,12 @@ def _write_atomically(path, text, mode):
 
 
 def write_graph(folder, blend, frames, task_args, chunk=1, partition="", time_limit="",
-                memory="", cpus_per_task=0, blender="", cli=None, name="sspc"):
+                memory="", cpus_per_task=0, blender=""):
     """Writes the job graph of `frames` of the saved file `blend` into `folder` (made if
-    needed): the SCRIPTS, and logs/ for the tasks' logs. `task_args` are cli.py's arguments
-    every task gets (scene, view layer, output pattern, correction options); `blender` is the
-    Blender the nodes run; `cli` this add-on's cli.py. Returns the path of submit.sh. Raises
-    SSPCError naming the setting or path at fault."""
+    needed): the SCRIPTS, and logs/ for the tasks' logs. `task_args` are the arguments of this
+    add-on's cli.py every task gets (scene, view layer, output pattern, correction options);
+    `blender` is the Blender the nodes run. Returns the path of submit.sh. Raises SSPCError
+    naming the setting or path at fault."""
     if not blend or not os.path.isfile(blend):
         raise SSPCError("The farm renders the saved .blend file: save the scene first%s"
                         % (" (%s does not exist)" % blend if blend else ""))
@@ -173,19 +179,18 @@ def write_graph(folder, blend, frames, task_args, chunk=1, partition="", time_li
     if not blender:
         raise SSPCError("No Blender executable for the farm's nodes: name one (--blender)")
     check_settings(chunk, partition, time_limit, memory, cpus_per_task)
-    if not _NAME.match(name):
-        raise SSPCError("Job name %r: letters, digits, '_', '.' and '-' only" % name)
     folder = os.path.abspath(folder)
-    cli = os.path.abspath(cli or os.path.join(os.path.dirname(__file__), "cli.py"))
+    cli = os.path.join(os.path.dirname(os.path.abspath(__file__)), "cli.py")
     try:
         os.makedirs(os.path.join(folder, "logs"), exist_ok=True)
     except OSError as e:
         raise SSPCError("Cannot create the job graph folder %s: %s" % (folder, e))
     chunks = chunks_of(list(frames), chunk)
     texts = {}
-    for stage, script in zip(runner.STAGES, SCRIPTS):
+    for stage in runner.STAGES:
+        script = script_name(stage)
         base = script.split(".")[0]
-        header = _header("%s-%s" % (name, base.replace("_", "-")), chunks,
+        header = _header("%s-%s" % (JOB_NAME, base.replace("_", "-")), chunks,
                          os.path.join(folder, "logs", base + "_%A_%a.log"), partition,
                          time_limit, memory, cpus_per_task)
         what = ("correct each frame from its two seed renders" if stage == runner.CORRECT_STAGE

@@ -134,13 +134,11 @@ class FramePlan:
 
     def keep_seeds(self, halves=HALVES):
         """Moves the seed renders of `halves` beside the output (seed_keep_paths); a rename,
-        so a kept seed is always a complete file. Returns their paths."""
+        so a kept seed is always a complete file (a plan of kept seeds has them there)."""
         kept = seed_keep_paths(self.output)
         for half in halves:
-            i = HALVES.index(half)
-            if self.seed_path(half) != kept[i]:
-                os.replace(self.seed_path(half), kept[i])
-        return tuple(kept[HALVES.index(half)] for half in halves)
+            if self.seed_path(half) != kept[HALVES.index(half)]:
+                os.replace(self.seed_path(half), kept[HALVES.index(half)])
 
     def remove_kept_seeds(self):
         """Deletes the kept seed renders a farm's correction read (its output is written)."""
