@@ -10,7 +10,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
     set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(SSPC_BUILD_OIIO "Build the OpenImageIO operator and the sspc command" ON)
+option(SSPC_BUILD_OIIO "Build oiio_plugin: the sspc command and (with OpenImageIO) the operator" ON)
 option(SSPC_BUILD_PYTHON "Build the sspc Python module" ON)
 option(SSPC_BUILD_TESTS "Build the tests" ON)
 option(SSPC_BUILD_BENCHMARKS "Build the benchmarks" ON)

@@ -4,7 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "sspc/oiio/blender_passes.hpp"
+#include "sspc/oiio/image_buffers.hpp"
 
 namespace sspc::bench {
 

@@ -1,8 +1,14 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-# The OpenImageIO layer: the sspc::oiio operator library and the `sspc` command.
-find_package(OpenImageIO CONFIG QUIET)
-if(NOT OpenImageIO_FOUND)
-    message(WARNING "OpenImageIO not found: skipping oiio_plugin (the sspc command)")
+# Blender multilayer EXRs and the sspc command, in three libraries:
+#   sspc::exr      passes of OpenEXR files: reading, choosing channels, correcting (OpenEXR only)
+#   sspc::command  the `sspc` command's file route (sspc::exr, libpng, OpenColorIO if found);
+#                  what the Python module links, so that a wheel carries no OpenImageIO
+#   sspc::oiio     the ImageBufAlgo-style operator on OpenImageIO ImageBufs (if OIIO is found)
+find_package(OpenEXR CONFIG QUIET)
+find_package(PNG QUIET)
+if(NOT OpenEXR_FOUND OR NOT PNG_FOUND)
+    message(WARNING "OpenEXR or libpng not found (Debian: libopenexr-dev, libpng-dev): "
+                    "skipping oiio_plugin (the sspc command)")
     return()
 endif()
 find_package(OpenColorIO CONFIG QUIET)
@@ -19,34 +25,21 @@ if(NOT OpenColorIO_FOUND)
     endif()
 endif()
 
-# Debian's OpenImageIO config lists /usr/include/opencv4 even when OpenCV is not installed;
-# CMake refuses imported targets with missing include paths, so drop the ones that don't exist.
-foreach(property INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
-    get_target_property(dirs OpenImageIO::OpenImageIO ${property})
-    if(dirs)
-        set(existing "")
-        foreach(dir IN LISTS dirs)
-            if(EXISTS "${dir}")
-                list(APPEND existing "${dir}")
-            endif()
-        endforeach()
-        set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${property} "${existing}")
-    endif()
-endforeach()
-
-add_library(sspc_oiio
-    src/blender_passes.cpp
-    src/channel_selection.cpp
-    src/exr_header_check.cpp
-    src/exr_parts.cpp
-    src/float_planes.cpp
-    src/image_size_limit.cpp
-    src/post_correct.cpp
+add_library(sspc_exr STATIC
+    exr/blender_passes.cpp
+    exr/channel_selection.cpp
+    exr/data_window.cpp
+    exr/exr_header_check.cpp
+    exr/file_parts.cpp
+    exr/float_planes.cpp
+    exr/image_size_limit.cpp
+    exr/pass_correction.cpp
+    exr/pass_image.cpp
 )
-add_library(sspc::oiio ALIAS sspc_oiio)
-target_include_directories(sspc_oiio PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(sspc_oiio PUBLIC sspc::core OpenImageIO::OpenImageIO)
-target_compile_options(sspc_oiio PRIVATE -Wall -Wextra)
+add_library(sspc::exr ALIAS sspc_exr)
+target_include_directories(sspc_exr PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(sspc_exr PUBLIC sspc::core OpenEXR::OpenEXR)
+target_compile_options(sspc_exr PRIVATE -Wall -Wextra)
 
 # The file route as a library (file_route/), so that the Python module's sspc.correct_files()
 # runs the very same request (pass rules, atomic write, output) as the `sspc` command.
@@ -68,7 +61,7 @@ add_library(sspc_command STATIC
 )
 add_library(sspc::command ALIAS sspc_command)
 target_include_directories(sspc_command PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/file_route>)
-target_link_libraries(sspc_command PUBLIC sspc::oiio)
+target_link_libraries(sspc_command PUBLIC sspc::exr PRIVATE PNG::PNG)
 target_compile_options(sspc_command PRIVATE -Wall -Wextra)
 
 add_executable(sspc_cli file_route/sspc_main.cpp)
@@ -88,3 +81,33 @@ set_target_properties(sspc_cli PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 include(GNUInstallDirs)
 install(TARGETS sspc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT command)
+
+# The OpenImageIO operator.
+find_package(OpenImageIO CONFIG QUIET)
+if(NOT OpenImageIO_FOUND)
+    message(STATUS "OpenImageIO not found: skipping the sspc::oiio operator")
+    return()
+endif()
+# Debian's OpenImageIO config lists /usr/include/opencv4 even when OpenCV is not installed;
+# CMake refuses imported targets with missing include paths, so drop the ones that don't exist.
+foreach(property INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+    get_target_property(dirs OpenImageIO::OpenImageIO ${property})
+    if(dirs)
+        set(existing "")
+        foreach(dir IN LISTS dirs)
+            if(EXISTS "${dir}")
+                list(APPEND existing "${dir}")
+            endif()
+        endforeach()
+        set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${property} "${existing}")
+    endif()
+endforeach()
+
+add_library(sspc_oiio
+    src/image_buffers.cpp
+    src/post_correct.cpp
+)
+add_library(sspc::oiio ALIAS sspc_oiio)
+target_include_directories(sspc_oiio PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(sspc_oiio PUBLIC sspc::exr OpenImageIO::OpenImageIO)
+target_compile_options(sspc_oiio PRIVATE -Wall -Wextra)

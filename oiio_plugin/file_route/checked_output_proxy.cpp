@@ -12,23 +12,33 @@
 namespace sspc::file_route {
 
 CheckedOutputProxy::CheckedOutputProxy(int descriptor, const std::string& name)
-    : IOProxy(name, IOProxy::Write), descriptor_(descriptor) {}
+    : descriptor_(descriptor), name_(name) {}
 
-bool CheckedOutputProxy::seek(int64_t offset) {
+bool CheckedOutputProxy::seek(std::int64_t offset) {
     if (offset < 0) return false;
     std::lock_guard<std::mutex> lock(mutex_);
-    m_pos = offset;
+    position_ = offset;
     return true;
+}
+
+std::int64_t CheckedOutputProxy::tell() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return position_;
 }
 
 size_t CheckedOutputProxy::write(const void* buf, size_t size) {
     std::lock_guard<std::mutex> lock(mutex_);
-    const size_t written = write_at(buf, size, m_pos);
-    m_pos += int64_t(written);
+    const size_t written = write_at(buf, size, position_);
+    position_ += std::int64_t(written);
     return written;
 }
 
-size_t CheckedOutputProxy::pwrite(const void* buf, size_t size, int64_t offset) {
+std::string CheckedOutputProxy::error() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return error_;
+}
+
+size_t CheckedOutputProxy::pwrite(const void* buf, size_t size, std::int64_t offset) {
     std::lock_guard<std::mutex> lock(mutex_);
     return write_at(buf, size, offset);
 }
@@ -38,13 +48,13 @@ size_t CheckedOutputProxy::size() const {
     return fstat(descriptor_, &st) == 0 ? size_t(st.st_size) : 0;
 }
 
-size_t CheckedOutputProxy::write_at(const void* buf, size_t size, int64_t offset) {
+size_t CheckedOutputProxy::write_at(const void* buf, size_t size, std::int64_t offset) {
     if (failed_) return 0;  // a file with a hole in it is no better than a short one
     // Writing a large frame takes a while; after a signal it would not be kept anyway. (Only
     // the signal flag: OpenEXR may write from its own threads.)
     if (interrupt_requested()) {
         failed_ = true;
-        error("interrupted");
+        error_ = "interrupted";
         return 0;
     }
     const char* bytes = static_cast<const char*>(buf);
@@ -59,7 +69,7 @@ size_t CheckedOutputProxy::write_at(const void* buf, size_t size, int64_t offset
         } else {
             // n == 0 cannot make progress either; a full disk gives ENOSPC, RLIMIT_FSIZE EFBIG.
             failed_ = true;
-            error(n < 0 ? std::strerror(errno) : "the write made no progress");
+            error_ = n < 0 ? std::strerror(errno) : "the write made no progress";
             break;
         }
     }

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <sstream>
 
+#include "sspc/exr/channel_selection.hpp"
+
 namespace sspc::file_route {
 
 namespace OCIO = OCIO_NAMESPACE;
@@ -92,19 +94,19 @@ std::string ColorManagement::resolve_display_view(std::string& display, std::str
     return {};
 }
 
-bool ColorManagement::apply(OIIO::ImageBuf& buf, const OCIO::ConstProcessorRcPtr& processor,
+bool ColorManagement::apply(exr::PassImage& image, const OCIO::ConstProcessorRcPtr& processor,
                             std::string& error) const {
-    if (buf.spec().format != OIIO::TypeFloat || !buf.localpixels()) buf = buf.copy(OIIO::TypeFloat);
-    const OIIO::ImageSpec& spec = buf.spec();
-    if (spec.nchannels < 3) {
+    const std::vector<int> rgb =
+        exr::select_channels(image.channel_names, exr::ChannelRole::Colour);
+    // A grey image (one channel read as R = G = B) has no colour to convert.
+    if (rgb.size() != 3 || rgb[0] == rgb[1] || rgb[1] == rgb[2] || rgb[0] == rgb[2]) {
         error = "needs R, G, B channels";
         return false;
     }
     try {
-        const ptrdiff_t pixel = ptrdiff_t(spec.nchannels) * ptrdiff_t(sizeof(float));
-        OCIO::PackedImageDesc image(buf.localpixels(), spec.width, spec.height, 3,
-                                    OCIO::BIT_DEPTH_F32, sizeof(float), pixel, pixel * spec.width);
-        processor->getDefaultCPUProcessor()->apply(image);
+        OCIO::PlanarImageDesc planes(image.plane(rgb[0]), image.plane(rgb[1]), image.plane(rgb[2]),
+                                     nullptr, image.window.width, image.window.height);
+        processor->getDefaultCPUProcessor()->apply(planes);
     } catch (const OCIO::Exception& e) {
         error = e.what();
         return false;
@@ -112,24 +114,24 @@ bool ColorManagement::apply(OIIO::ImageBuf& buf, const OCIO::ConstProcessorRcPtr
     return true;
 }
 
-bool ColorManagement::convert(OIIO::ImageBuf& buf, const std::string& from, const std::string& to,
+bool ColorManagement::convert(exr::PassImage& image, const std::string& from, const std::string& to,
                               std::string& error) const {
     try {
-        return apply(buf, config_->getProcessor(from.c_str(), to.c_str()), error);
+        return apply(image, config_->getProcessor(from.c_str(), to.c_str()), error);
     } catch (const OCIO::Exception& e) {
         error = "cannot convert '" + from + "' to '" + to + "': " + e.what();
         return false;
     }
 }
 
-bool ColorManagement::to_display(OIIO::ImageBuf& buf, const std::string& display,
+bool ColorManagement::to_display(exr::PassImage& image, const std::string& display,
                                  const std::string& view, std::string& error) const {
     try {
         OCIO::DisplayViewTransformRcPtr transform = OCIO::DisplayViewTransform::Create();
         transform->setSrc(OCIO::ROLE_SCENE_LINEAR);
         transform->setDisplay(display.c_str());
         transform->setView(view.c_str());
-        return apply(buf, config_->getProcessor(transform), error);
+        return apply(image, config_->getProcessor(transform), error);
     } catch (const OCIO::Exception& e) {
         error = "cannot apply view '" + view + "' of display '" + display + "': " + e.what();
         return false;

@@ -3,12 +3,12 @@
 // back (--colorspace), and the view transform of the preview (--preview).
 #pragma once
 
-#include <OpenImageIO/imagebuf.h>
-
 #include <OpenColorIO/OpenColorIO.h>
 
 #include <string>
 #include <vector>
+
+#include "sspc/exr/pass_image.hpp"
 
 namespace sspc::file_route {
 
@@ -35,19 +35,20 @@ class ColorManagement {
     /// Returns "" or a message listing the displays/views the config has.
     std::string resolve_display_view(std::string& display, std::string& view) const;
 
-    /// Converts R G B (the first three channels; alpha and others untouched) of every pixel of
-    /// `buf` from colour space `from` to `to` in place; `buf` becomes float if it was not.
-    /// Returns false with `error` on an unknown space or an OCIO failure.
-    bool convert(OIIO::ImageBuf& buf, const std::string& from, const std::string& to,
+    /// Converts R G B (the channels exr::select_channels() picks for a colour; alpha and
+    /// others untouched) of every pixel of `image` from colour space `from` to `to` in place.
+    /// Returns false with `error` on an unknown space, an image without three colour channels
+    /// or an OCIO failure.
+    bool convert(exr::PassImage& image, const std::string& from, const std::string& to,
                  std::string& error) const;
 
-    /// Applies the view transform `view` of `display` (from scene-linear) to R G B of `buf` in
-    /// place, as convert() does. Returns false with `error` on failure.
-    bool to_display(OIIO::ImageBuf& buf, const std::string& display, const std::string& view,
+    /// Applies the view transform `view` of `display` (from scene-linear) to R G B of `image`
+    /// in place, as convert() does. Returns false with `error` on failure.
+    bool to_display(exr::PassImage& image, const std::string& display, const std::string& view,
                     std::string& error) const;
 
   private:
-    bool apply(OIIO::ImageBuf& buf, const OCIO_NAMESPACE::ConstProcessorRcPtr& processor,
+    bool apply(exr::PassImage& image, const OCIO_NAMESPACE::ConstProcessorRcPtr& processor,
                std::string& error) const;
 
     OCIO_NAMESPACE::ConstConfigRcPtr config_;

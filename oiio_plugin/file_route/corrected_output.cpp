@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "corrected_output.hpp"
 
-#include "sspc/oiio/blender_passes.hpp"
-#include "sspc/oiio/float_planes.hpp"
+#include <OpenEXR/ImfFloatAttribute.h>
+#include <OpenEXR/ImfIntAttribute.h>
+#include <OpenEXR/ImfStringAttribute.h>
+
+#include "sspc/exr/blender_passes.hpp"
 #include "sspc/option_table.hpp"
 #include "sspc/sspc.hpp"
 
@@ -42,7 +45,7 @@ std::string check_replace_combined(const NativeImage& base, std::string_view fil
             return std::string(filename) + ": --replace-combined needs the channel '" + combined +
                    "." + ch + "'";
     const std::string kept = kept_combined_pass(view_layer, noisy_pass);
-    if (!oiio::pass_channels(base.spec, kept).empty())
+    if (!exr::pass_channels(base.file.channel_names, kept).empty())
         return std::string(filename) + ": already has a pass '" + kept +
                "'; --replace-combined would overwrite it";
     return {};
@@ -52,84 +55,86 @@ bool add_corrected_passes(NativeImage& base, const std::vector<LayerOutcome>& la
                           bool replace_combined, std::string& error) {
     static const char* const kSuffix[] = {"R", "G", "B", "A"};
     for (const LayerOutcome& layer : layers) {
-        const int channels = layer.corrected.nchannels();
-        std::vector<int> all;
-        for (int c = 0; c < channels && c < 4; ++c) all.push_back(c);
-        oiio::FloatPlanes values;
-        if (!oiio::read_float_planes(layer.corrected, all, values, error)) {
-            error = "the corrected image of '" + layer.view_layer + "': " + error;
-            return false;
-        }
-        if (values.width * values.height != int(base.pixel_count())) {
+        const exr::PassImage& values = layer.corrected;
+        if (values.window.pixels() != base.pixel_count()) {
             error = "the corrected image of '" + layer.view_layer + "' has the wrong size";
             return false;
         }
-        const size_t plane = base.pixel_count();
         const std::string pass = sspc_pass_name(layer.view_layer);
-        for (int c = 0; c < values.channels; ++c) {
-            OIIO::TypeDesc format = OIIO::TypeFloat;
+        for (int c = 0; c < int(values.channel_names.size()) && c < 4; ++c) {
+            Imf::PixelType type = Imf::FLOAT;
             if (!layer.noisy_pass_in_base.empty()) {
                 const int noisy = base.find_channel(layer.noisy_pass_in_base + "." + kSuffix[c]);
-                if (noisy >= 0) format = base.channel_format(noisy);
+                if (noisy >= 0) type = base.channel_type(noisy);
             }
-            base.set_channel(pass + "." + kSuffix[c], format, values.data.data() + c * plane);
+            base.set_channel(pass + "." + kSuffix[c], type, values.plane(c));
         }
         if (!replace_combined) continue;
         const std::string combined = in_layer(layer.view_layer, "Combined");
         const std::string kept = kept_combined_pass(layer.view_layer, layer.noisy_pass_in_base);
-        for (int c : oiio::pass_channels(base.spec, combined))
+        for (int c : exr::pass_channels(base.file.channel_names, combined))
             base.copy_channel(
                 c,
-                kept + "." + oiio::split_channel_name(base.spec.channelnames[size_t(c)]).channel);
+                kept + "." + exr::split_channel_name(base.file.channel_names[size_t(c)]).channel);
         for (int c = 0; c < 3; ++c) {
             const int target = base.find_channel(combined + "." + kSuffix[c]);
             if (target < 0) {
                 error = "no channel '" + combined + "." + kSuffix[c] + "' to replace";
                 return false;
             }
-            base.set_channel(combined + "." + kSuffix[c], base.channel_format(target),
-                             values.data.data() + c * plane);
+            base.set_channel(combined + "." + kSuffix[c], base.channel_type(target),
+                             values.plane(c));
         }
     }
     return true;
 }
 
-void add_sspc_metadata(OIIO::ImageSpec& spec, const sspc::Options& o,
+void add_sspc_metadata(Imf::Header& header, const sspc::Options& o,
                        const std::vector<LayerOutcome>& layers, const std::string& colorspace,
                        bool replace_combined) {
-    spec.attribute("sspc:version", sspc::version());
-    spec.attribute("sspc:preset", o.preset);
+    // Erased first: OpenEXR refuses to give an attribute a value of another type, and seed A
+    // may be the output of an older sspc.
+    auto set = [&](const std::string& name, const Imf::Attribute& value) {
+        header.erase(name);
+        header.insert(name, value);
+    };
+    auto text = [&](const std::string& name, const std::string& value) {
+        set(name, Imf::StringAttribute(value));
+    };
+    auto number = [&](const std::string& name, int value) { set(name, Imf::IntAttribute(value)); };
+    text("sspc:version", sspc::version());
+    text("sspc:preset", o.preset);
     // One attribute per option; EXR has no 64-bit integers, so the seed is text.
     for (const sspc::OptionInfo& info : sspc::option_table()) {
         const std::string name = "sspc:" + std::string(info.name);
         const sspc::OptionValue v = sspc::get_option(o, info);
         switch (info.type) {
             case sspc::OptionType::Bool:
-                spec.attribute(name, int(std::get<bool>(v)));
+                number(name, int(std::get<bool>(v)));
                 break;
             case sspc::OptionType::Int:
-                spec.attribute(name, int(std::get<long long>(v)));
+                number(name, int(std::get<long long>(v)));
                 break;
             case sspc::OptionType::Real:
-                spec.attribute(name, float(std::get<double>(v)));
+                set(name, Imf::FloatAttribute(float(std::get<double>(v))));
                 break;
             case sspc::OptionType::Seed:
             case sspc::OptionType::Setting:
-                spec.attribute(name, sspc::option_value_text(v));
+                text(name, sspc::option_value_text(v));
                 break;
         }
     }
-    spec.attribute("sspc:replace_combined", int(replace_combined));
-    if (!colorspace.empty()) spec.attribute("sspc:colorspace", colorspace);
+    number("sspc:replace_combined", int(replace_combined));
+    if (!colorspace.empty()) text("sspc:colorspace", colorspace);
     std::vector<std::string> names;
     for (const LayerOutcome& l : layers) {
         names.push_back(l.view_layer);
         std::vector<std::string> inputs;
         for (const auto& [buffer, source] : l.sources) inputs.push_back(buffer + "=" + source);
-        spec.attribute(layer_attribute(l.view_layer, "inputs"), join(inputs, "; "));
-        spec.attribute(layer_attribute(l.view_layer, "features"), join(l.report.features, ", "));
+        text(layer_attribute(l.view_layer, "inputs"), join(inputs, "; "));
+        text(layer_attribute(l.view_layer, "features"), join(l.report.features, ", "));
     }
-    spec.attribute("sspc:view_layers", join(names, ", "));
+    text("sspc:view_layers", join(names, ", "));
 }
 
 }  // namespace sspc::file_route

@@ -35,8 +35,8 @@ bool add_corrected_passes(NativeImage& base, const std::vector<LayerOutcome>& la
                           bool replace_combined, std::string& error);
 
 /// Sets sspc:version, sspc:preset, one sspc:<option> per option, sspc:view_layers, and per
-/// layer sspc:<VL>:inputs and sspc:<VL>:features on `spec`.
-void add_sspc_metadata(OIIO::ImageSpec& spec, const sspc::Options& options,
+/// layer sspc:<VL>:inputs and sspc:<VL>:features on `header` (the output's part 0).
+void add_sspc_metadata(Imf::Header& header, const sspc::Options& options,
                        const std::vector<LayerOutcome>& layers, const std::string& colorspace,
                        bool replace_combined);
 

@@ -14,7 +14,7 @@
 
 #include "external_denoiser.hpp"
 #include "sspc/buffer_kind.hpp"
-#include "sspc/oiio/image_size_limit.hpp"
+#include "sspc/exr/image_size_limit.hpp"
 #include "sspc/options.hpp"
 
 namespace sspc::file_route {
@@ -35,7 +35,7 @@ struct FileRequest {
     // The fields of request_fields(), by section.
     std::string output;  ///< General
     bool verbose = false, quiet = false;
-    std::int64_t max_pixels = oiio::kDefaultMaxPixels;
+    std::int64_t max_pixels = exr::kDefaultMaxPixels;
     std::string view_layer, noisy_pass, denoised_pass, visibility_pass;  ///< Passes
     bool replace_combined = false, overwrite_input = false;              ///< Output
     std::string reference, report, colorspace, preview, preview_display, preview_view;

@@ -1,24 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "frame_inputs.hpp"
 
-#include <filesystem>
-#include <memory>
-
-#include "native_image.hpp"
-#include "sspc/oiio/blender_passes.hpp"
-#include "sspc/oiio/channel_selection.hpp"
-#include "sspc/oiio/exr_header_check.hpp"
-#include "sspc/oiio/exr_parts.hpp"
-#include "sspc/oiio/image_size_limit.hpp"
+#include "sspc/exr/blender_passes.hpp"
+#include "sspc/exr/channel_selection.hpp"
 
 namespace sspc::file_route {
 
 namespace {
-
-std::string window_text(const OIIO::ImageSpec& s) {
-    return std::to_string(s.width) + "x" + std::to_string(s.height) + (s.x < 0 ? "" : "+") +
-           std::to_string(s.x) + (s.y < 0 ? "" : "+") + std::to_string(s.y);
-}
 
 // Whether the request reads buffer `kind`: the options use it and, for visibility, a pass or
 // files name it.
@@ -37,57 +25,18 @@ std::string switch_text(BufferKind kind) {
 
 }  // namespace
 
-oiio::PassBuffers LayerInputs::half(Half h) const {
-    oiio::PassBuffers p;
+exr::PassImages LayerInputs::half(Half h) const {
+    exr::PassImages p;
     for (BufferKind k : kAllBufferKinds)
         if (has(h, k)) p[k] = &buffers[size_t(h)][size_t(k)];
     return p;
 }
 
-bool read_exr_header(const std::string& filename, std::int64_t max_pixels, OIIO::ImageSpec& spec,
-                     std::string& error) {
-    // OIIO calls an empty file "not an OpenEXR file", which sends the user looking for the
-    // wrong problem (an interrupted copy or render, usually).
-    std::error_code ec;
-    if (std::filesystem::is_regular_file(filename, ec) &&
-        std::filesystem::file_size(filename, ec) == 0) {
-        error = filename + ": the file is empty (0 bytes)";
-        return false;
-    }
-    error = oiio::exr_header_problem(filename, max_pixels);
-    if (!error.empty()) return false;
-    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(filename);
-    if (!in) {
-        std::string why = OIIO::geterror();
-        error = filename + ": cannot read: " + (why.empty() ? "unknown error" : why);
-        return false;
-    }
-    if (std::string(in->format_name()) != "openexr") {
-        error = filename + ": not an OpenEXR file (" + in->format_name() +
-                "); sspc reads Blender multilayer EXRs (other formats: --noisy-a etc.)";
-        return false;
-    }
-    oiio::FileParts file;
-    if (!oiio::read_file_parts(*in, filename, file, error)) return false;
-    spec = file.spec;
-    error = oiio::oversized_image(spec, filename, max_pixels, spec.pixel_bytes(true));
-    return error.empty();
-}
-
-std::string window_mismatch(const OIIO::ImageSpec& spec, std::string_view name,
-                            const OIIO::ImageSpec& base, std::string_view base_name) {
-    if (spec.x == base.x && spec.y == base.y && spec.width == base.width &&
-        spec.height == base.height)
-        return {};
-    return std::string(name) + " is " + window_text(spec) + " but " + std::string(base_name) +
-           " is " + window_text(base);
-}
-
 namespace {
 
 // The passes of seed `h` the request reads from its seed file (none without seed files).
-bool resolve_seed_passes(const FileRequest& r, const OIIO::ImageSpec& spec, Half h,
-                         std::string_view view_layer, oiio::ResolvedPasses& passes,
+bool resolve_seed_passes(const FileRequest& r, const exr::FileParts& seed, Half h,
+                         std::string_view view_layer, exr::ResolvedPasses& passes,
                          std::string& error) {
     for (BufferKind k : kAllBufferKinds)
         if (!wanted(r, k) && !r.separate_file(h, k).empty()) {
@@ -104,46 +53,45 @@ bool resolve_seed_passes(const FileRequest& r, const OIIO::ImageSpec& spec, Half
         return false;
     }
     if (r.seeds.size() != 2) return true;
-    oiio::PassRequest request;
+    exr::PassRequest request;
     request.noisy_pass = r.noisy_pass;
     request.denoised_pass = r.denoised_pass;
     request.visibility_pass = r.visibility_pass;
     for (BufferKind k : kAllBufferKinds)
         request.wanted[size_t(k)] = wanted(r, k) && r.separate_file(h, k).empty() &&
                                     !(k == BufferKind::Denoised && r.denoiser);
-    return oiio::resolve_passes(spec, r.seeds[size_t(h)], view_layer, request, passes, error);
+    return exr::resolve_passes(seed.channel_names, r.seeds[size_t(h)], view_layer, request, passes,
+                               error);
 }
 
 // Loads buffer (h, k) from its separate file or its seed file's pass, if it has either, and
 // checks its data window and channels.
-bool load_buffer(const FileRequest& r, Half h, BufferKind k, const oiio::ResolvedPasses& passes,
-                 const OIIO::ImageSpec& base, const std::string& base_name, LayerInputs& in,
+bool load_buffer(const FileRequest& r, Half h, BufferKind k, const exr::ResolvedPasses& passes,
+                 const exr::DataWindow& base, const std::string& base_name, LayerInputs& in,
                  std::string& error, const std::function<bool()>& keep_going) {
     const std::string& file = r.separate_file(h, k);
-    OIIO::ImageBuf& buf = in.buffer(h, k);
+    exr::PassImage& buf = in.buffer(h, k);
     std::string& source = in.sources[size_t(h)][size_t(k)];
     if (!file.empty()) {
-        buf = oiio::load_image(file, r.max_pixels);
+        if (!exr::load_image(file, r.max_pixels, buf, error)) return false;
         source = file;
     } else if (r.seeds.size() == 2 && !passes[k].empty()) {
-        buf = oiio::load_pass(r.seeds[size_t(h)], passes[k], r.max_pixels, keep_going);
+        if (!exr::load_pass(r.seeds[size_t(h)], passes[k], r.max_pixels, buf, error, keep_going))
+            return false;
         source = r.seeds[size_t(h)] + ": " + passes[k];
         if (h == Half::A && k == BufferKind::Noisy) in.noisy_pass_in_base = passes[k];
     } else {
         return true;
     }
-    if (buf.has_error()) {
-        error = buf.geterror();
+    if (error = exr::window_mismatch(buf.window, source, base, base_name); !error.empty())
         return false;
-    }
-    if (error = window_mismatch(buf.spec(), source, base, base_name); !error.empty()) return false;
-    // Checked here, where the file and the pass are known (post_correct() would name only the
+    // Checked here, where the file and the pass are known (correct_passes() would name only the
     // buffer): e.g. an albedo pass that lost its B channel.
-    const oiio::ChannelRole role = oiio::channel_role(k);
-    if (oiio::select_channels(buf.spec(), role).empty()) {
-        error = source + " has channels " + oiio::channel_list(buf.spec()) + " but the " +
+    const exr::ChannelRole role = exr::channel_role(k);
+    if (exr::select_channels(buf.channel_names, role).empty()) {
+        error = source + " has channels " + exr::channel_list(buf.channel_names) + " but the " +
                 std::string(buffer_kind_name(k)) + " needs " +
-                std::string(oiio::needed_channels(role));
+                std::string(exr::needed_channels(role));
         return false;
     }
     return true;
@@ -172,16 +120,15 @@ std::string missing_buffer(const FileRequest& r, const LayerInputs& in) {
 
 }  // namespace
 
-bool load_layer_inputs(const FileRequest& r, const std::array<OIIO::ImageSpec, 2>& seed_specs,
-                       std::string_view view_layer, const OIIO::ImageSpec& base,
+bool load_layer_inputs(const FileRequest& r, const std::array<exr::FileParts, 2>& seeds,
+                       std::string_view view_layer, const exr::DataWindow& base,
                        const std::string& base_name, LayerInputs& out, std::string& error,
                        const std::function<bool()>& keep_going) {
     LayerInputs in;
     in.view_layer = std::string(view_layer);
     for (Half h : kBothHalves) {
-        oiio::ResolvedPasses passes;
-        if (!resolve_seed_passes(r, seed_specs[size_t(h)], h, view_layer, passes, error))
-            return false;
+        exr::ResolvedPasses passes;
+        if (!resolve_seed_passes(r, seeds[size_t(h)], h, view_layer, passes, error)) return false;
         for (BufferKind k : kAllBufferKinds) {
             if (keep_going && !keep_going()) {  // a pass of a large frame takes a while
                 error = "cancelled";

@@ -3,8 +3,6 @@
 // files the request names.
 #pragma once
 
-#include <OpenImageIO/imagebuf.h>
-
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -12,14 +10,16 @@
 #include <string_view>
 
 #include "file_request.hpp"
-#include "sspc/oiio/pass_buffers.hpp"
+#include "sspc/exr/file_parts.hpp"
+#include "sspc/exr/pass_correction.hpp"
+#include "sspc/exr/pass_image.hpp"
 
 namespace sspc::file_route {
 
 /// The loaded buffers of both halves (0: seed A, 1: seed B) of one view layer.
 struct LayerInputs {
     std::string view_layer;
-    std::array<std::array<OIIO::ImageBuf, kBufferKinds>, 2> buffers;
+    std::array<std::array<exr::PassImage, kBufferKinds>, 2> buffers;
     std::array<std::array<std::string, kBufferKinds>, 2> sources;  ///< "" when absent
     std::string noisy_pass_in_base;  ///< seed A's noisy pass when it came from seed file A
 
@@ -29,31 +29,23 @@ struct LayerInputs {
     const std::string& source(Half half, BufferKind kind) const {
         return sources[size_t(half)][size_t(kind)];
     }
-    OIIO::ImageBuf& buffer(Half half, BufferKind kind) {
+    exr::PassImage& buffer(Half half, BufferKind kind) {
         return buffers[size_t(half)][size_t(kind)];
     }
-    /// The PassBuffers of half `half` (pointing into this object).
-    oiio::PassBuffers half(Half half) const;
+    const exr::PassImage& buffer(Half half, BufferKind kind) const {
+        return buffers[size_t(half)][size_t(kind)];
+    }
+    /// The PassImages of half `half` (pointing into this object).
+    exr::PassImages half(Half half) const;
 };
-
-/// Opens `filename` and checks it can be a seed or reference file: readable, OpenEXR, not
-/// deep, a data window of at most `max_pixels` pixels (image_size_limit.hpp). `spec` gets the
-/// channels of all its parts (exr_parts.hpp). Returns false with `error` naming the file
-/// ("x.png: not an OpenEXR file (png)").
-bool read_exr_header(const std::string& filename, std::int64_t max_pixels, OIIO::ImageSpec& spec,
-                     std::string& error);
-
-/// "b.exr is 64x64+0+0 but a.exr is 128x128+0+0", or "" when the data windows agree.
-std::string window_mismatch(const OIIO::ImageSpec& spec, std::string_view name,
-                            const OIIO::ImageSpec& base, std::string_view base_name);
 
 /// Loads view layer `view_layer` of both seeds: each buffer the options use from its separate
 /// file when the request names one, else from the seed file (request.seeds, headers
-/// `seed_specs`) by Blender's rules and the pass overrides. Every buffer must match `base`'s
-/// data window. Returns false with `error` naming the file and the pass at fault, or with
-/// "cancelled" when `keep_going` (optional, asked before each buffer) returned false.
-bool load_layer_inputs(const FileRequest& request, const std::array<OIIO::ImageSpec, 2>& seed_specs,
-                       std::string_view view_layer, const OIIO::ImageSpec& base,
+/// `seeds`) by Blender's rules and the pass overrides. Every buffer must match `base`, the
+/// data window of `base_name`. Returns false with `error` naming the file and the pass at fault, or
+/// with "cancelled" when `keep_going` (optional, asked before each buffer) returned false.
+bool load_layer_inputs(const FileRequest& request, const std::array<exr::FileParts, 2>& seeds,
+                       std::string_view view_layer, const exr::DataWindow& base,
                        const std::string& base_name, LayerInputs& out, std::string& error,
                        const std::function<bool()>& keep_going = {});
 

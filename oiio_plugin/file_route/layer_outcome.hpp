@@ -2,15 +2,14 @@
 // What correcting one view layer used and produced; shared by the output, report and preview.
 #pragma once
 
-#include <OpenImageIO/imagebuf.h>
-
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "reference_metrics.hpp"
-#include "sspc/oiio/float_planes.hpp"
+#include "sspc/exr/float_planes.hpp"
+#include "sspc/exr/pass_image.hpp"
 #include "sspc/report.hpp"
 
 namespace sspc::file_route {
@@ -23,11 +22,11 @@ struct LayerOutcome {
     /// The noisy pass's full name in the output's base file ("ViewLayer.Combined"), or ""
     /// when seed A's noisy image came from elsewhere.
     std::string noisy_pass_in_base;
-    OIIO::ImageBuf corrected;  ///< float R G B [A] in the inputs' colour space
+    exr::PassImage corrected;  ///< R G B [A] in the inputs' colour space
     sspc::Report report;
     std::optional<LayerMetrics> metrics;
     /// Scene-linear images for the preview: noisy mean, denoised mean, corrected, reference.
-    oiio::FloatPlanes noisy_mean, denoised_mean, corrected_linear, reference;
+    exr::FloatPlanes noisy_mean, denoised_mean, corrected_linear, reference;
 };
 
 }  // namespace sspc::file_route

@@ -4,25 +4,25 @@
 #include <cmath>
 #include <cstdio>
 
+#include "sspc/exr/blender_passes.hpp"
 #include "sspc/metrics.hpp"
-#include "sspc/oiio/blender_passes.hpp"
 
 namespace sspc::file_route {
 
-ImageMetrics measure(const oiio::FloatPlanes& image, const oiio::FloatPlanes& reference) {
+ImageMetrics measure(const exr::FloatPlanes& image, const exr::FloatPlanes& reference) {
     const ImageView x = image.view(), ref = reference.view();
     return {sspc::relmse(x, ref), sspc::psnr(x, ref), sspc::smape(x, ref)};
 }
 
-std::string reference_pass(const OIIO::ImageSpec& spec, std::string_view filename,
+std::string reference_pass(const std::vector<std::string>& channels, std::string_view filename,
                            std::string_view view_layer, std::string& error) {
     const std::string combined =
         view_layer.empty() ? std::string("Combined") : std::string(view_layer) + ".Combined";
-    if (!oiio::pass_channels(spec, combined).empty()) return combined;
-    for (const std::string& pass : oiio::pass_names(spec)) {
+    if (!exr::pass_channels(channels, combined).empty()) return combined;
+    for (const std::string& pass : exr::pass_names(channels)) {
         bool r = false, g = false, b = false;
-        for (int c : oiio::pass_channels(spec, pass)) {
-            const std::string ch = oiio::split_channel_name(spec.channelnames[size_t(c)]).channel;
+        for (int c : exr::pass_channels(channels, pass)) {
+            const std::string ch = exr::split_channel_name(channels[size_t(c)]).channel;
             r |= ch == "R";
             g |= ch == "G";
             b |= ch == "B";

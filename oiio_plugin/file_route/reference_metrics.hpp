@@ -8,7 +8,7 @@
 #include <string>
 #include <string_view>
 
-#include "sspc/oiio/float_planes.hpp"
+#include "sspc/exr/float_planes.hpp"
 #include "sspc/record.hpp"
 
 namespace sspc::file_route {
@@ -32,12 +32,12 @@ struct LayerMetrics {
 
 /// relMSE, PSNR and SMAPE of `image` against `reference` (first three channels; NaN when the
 /// sizes differ).
-ImageMetrics measure(const oiio::FloatPlanes& image, const oiio::FloatPlanes& reference);
+ImageMetrics measure(const exr::FloatPlanes& image, const exr::FloatPlanes& reference);
 
 /// The pass of a reference file to compare view layer `view_layer` against: "<VL>.Combined"
 /// when present, else the first pass with R, G, B channels. Returns "" with `error` naming the
 /// file when there is none.
-std::string reference_pass(const OIIO::ImageSpec& spec, std::string_view filename,
+std::string reference_pass(const std::vector<std::string>& channels, std::string_view filename,
                            std::string_view view_layer, std::string& error);
 
 /// A small table for stdout: one line per image with relMSE, PSNR and SMAPE.

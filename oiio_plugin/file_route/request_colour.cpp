@@ -35,24 +35,24 @@ std::string RequestColour::prepare(const FileRequest& r, std::string& config) {
     return {};
 }
 
-std::string RequestColour::to_linear(OIIO::ImageBuf& buf) const {
+std::string RequestColour::to_linear(exr::PassImage& image) const {
     std::string error;
     if (state_ && !state_->colorspace.empty())
-        state_->config.convert(buf, state_->colorspace, OCIO_NAMESPACE::ROLE_SCENE_LINEAR, error);
+        state_->config.convert(image, state_->colorspace, OCIO_NAMESPACE::ROLE_SCENE_LINEAR, error);
     return error;
 }
 
-std::string RequestColour::from_linear(OIIO::ImageBuf& buf) const {
+std::string RequestColour::from_linear(exr::PassImage& image) const {
     std::string error;
     if (state_ && !state_->colorspace.empty())
-        state_->config.convert(buf, OCIO_NAMESPACE::ROLE_SCENE_LINEAR, state_->colorspace, error);
+        state_->config.convert(image, OCIO_NAMESPACE::ROLE_SCENE_LINEAR, state_->colorspace, error);
     return error;
 }
 
-std::string RequestColour::to_display(OIIO::ImageBuf& buf) const {
+std::string RequestColour::to_display(exr::PassImage& image) const {
     if (!state_) return "no OpenColorIO config loaded";
     std::string error;
-    state_->config.to_display(buf, state_->display, state_->view, error);
+    state_->config.to_display(image, state_->display, state_->view, error);
     return error;
 }
 

@@ -5,12 +5,11 @@
 // request that needs it is refused. CMake picks the implementation.
 #pragma once
 
-#include <OpenImageIO/imagebuf.h>
-
 #include <memory>
 #include <string>
 
 #include "file_request.hpp"
+#include "sspc/exr/pass_image.hpp"
 
 namespace sspc::file_route {
 
@@ -27,13 +26,13 @@ class RequestColour {
     /// set to the file the config came from ("" when none was needed).
     std::string prepare(const FileRequest& request, std::string& config);
 
-    /// Converts R G B of `buf` from the request's colour space to scene-linear (to_linear) or
+    /// Converts R G B of `image` from the request's colour space to scene-linear (to_linear) or
     /// back (from_linear) in place; nothing without a colour space. Returns "" or the problem.
-    std::string to_linear(OIIO::ImageBuf& buf) const;
-    std::string from_linear(OIIO::ImageBuf& buf) const;
+    std::string to_linear(exr::PassImage& image) const;
+    std::string from_linear(exr::PassImage& image) const;
 
-    /// Applies the preview's view transform to R G B of `buf` (scene-linear) in place.
-    std::string to_display(OIIO::ImageBuf& buf) const;
+    /// Applies the preview's view transform to R G B of `image` (scene-linear) in place.
+    std::string to_display(exr::PassImage& image) const;
 
   private:
     struct State;

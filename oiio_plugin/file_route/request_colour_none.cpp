@@ -18,9 +18,9 @@ std::string RequestColour::prepare(const FileRequest& r, std::string& config) {
     return "this sspc was built without OpenColorIO: no colorspace or preview";
 }
 
-std::string RequestColour::to_linear(OIIO::ImageBuf&) const { return {}; }
-std::string RequestColour::from_linear(OIIO::ImageBuf&) const { return {}; }
-std::string RequestColour::to_display(OIIO::ImageBuf&) const {
+std::string RequestColour::to_linear(exr::PassImage&) const { return {}; }
+std::string RequestColour::from_linear(exr::PassImage&) const { return {}; }
+std::string RequestColour::to_display(exr::PassImage&) const {
     return "this sspc was built without OpenColorIO";
 }
 

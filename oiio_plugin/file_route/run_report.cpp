@@ -21,8 +21,8 @@ sspc::Record run_report(const std::string& output, const std::vector<LayerOutcom
         .set("view_layers", view_layers);
 }
 
-bool write_text_file(OIIO::Filesystem::IOProxy& file, const std::string& path,
-                     const std::string& text, std::string& error) {
+bool write_text_file(CheckedOutputProxy& file, const std::string& path, const std::string& text,
+                     std::string& error) {
     if (file.write(text.data(), text.size()) != text.size()) {
         const std::string why = file.error();
         error = path + ": cannot write: " + (why.empty() ? "short write" : why);

@@ -3,11 +3,10 @@
 // and the metrics (the --report file, and what sspc.correct_files() returns).
 #pragma once
 
-#include <OpenImageIO/filesystem.h>
-
 #include <string>
 #include <vector>
 
+#include "checked_output_proxy.hpp"
 #include "layer_outcome.hpp"
 #include "sspc/record.hpp"
 
@@ -17,9 +16,9 @@ namespace sspc::file_route {
 /// Report::to_record() with "view_layer", "inputs" and (with a reference) "metrics" added.
 sspc::Record run_report(const std::string& output, const std::vector<LayerOutcome>& layers);
 
-/// Writes `text` through `file` (the file `path`, e.g. a CheckedOutputProxy). Returns false
+/// Writes `text` through `file` (the file `path`). Returns false
 /// with `error` naming the file on failure.
-bool write_text_file(OIIO::Filesystem::IOProxy& file, const std::string& path,
-                     const std::string& text, std::string& error);
+bool write_text_file(CheckedOutputProxy& file, const std::string& path, const std::string& text,
+                     std::string& error);
 
 }  // namespace sspc::file_route

@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "sspc_command.hpp"
 
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
@@ -24,11 +22,11 @@
 #include "reference_metrics.hpp"
 #include "request_colour.hpp"
 #include "run_report.hpp"
-#include "sspc/oiio/blender_passes.hpp"
-#include "sspc/oiio/channel_selection.hpp"
-#include "sspc/oiio/exr_parts.hpp"
-#include "sspc/oiio/float_planes.hpp"
-#include "sspc/oiio/post_correct.hpp"
+#include "sspc/exr/blender_passes.hpp"
+#include "sspc/exr/channel_selection.hpp"
+#include "sspc/exr/file_parts.hpp"
+#include "sspc/exr/float_planes.hpp"
+#include "sspc/exr/pass_correction.hpp"
 #include "sspc/sspc.hpp"
 
 namespace sspc::file_route {
@@ -45,13 +43,13 @@ struct Run {
     const RunHooks& hooks;
     AtomicOutputFile output_file, report_file, preview_file;
     RequestColour colour;
-    std::array<OIIO::ImageSpec, 2> seed_specs;  // when there are seed files
-    std::string base_name;                      // seed A (or the separate noisy_a)
-    NativeImage base;                           // its channels and metadata: the output's base
-    OIIO::ImageSpec reference_spec;
+    std::array<exr::FileParts, 2> seeds;  // their headers, when there are seed files
+    std::string base_name;                // seed A (or the separate noisy_a)
+    NativeImage base;                     // its channels and metadata: the output's base
+    exr::FileParts reference;             // the reference's headers, with one
     std::vector<std::string> layers;
     std::vector<LayerInputs> inputs;            // per layer
-    std::vector<oiio::FloatPlanes> references;  // per layer, with a reference
+    std::vector<exr::FloatPlanes> references;   // per layer, with a reference
     std::vector<std::string> reference_passes;  // per layer, with a reference
     std::vector<LayerOutcome> outcomes;         // per layer
     bool cancelled = false;                     // RunHooks::progress said stop
@@ -188,9 +186,8 @@ std::string check_request(const FileRequest& r) {
 }
 
 // The RGB of a loaded colour buffer as float planes.
-bool rgb_planes(const OIIO::ImageBuf& buf, oiio::FloatPlanes& out, std::string& error) {
-    return oiio::read_float_planes(
-        buf, oiio::select_channels(buf.spec(), oiio::ChannelRole::Colour), out, error);
+exr::FloatPlanes rgb_planes(const exr::PassImage& image) {
+    return image.select(exr::select_channels(image.channel_names, exr::ChannelRole::Colour));
 }
 
 // Stage: the outputs are reserved first, so an unwritable place fails before any long work;
@@ -218,39 +215,36 @@ std::string read_headers(Run& run) {
     std::string error;
     if (run.have_seeds())
         for (size_t h = 0; h < 2; ++h)
-            if (!read_exr_header(r.seeds[h], r.max_pixels, run.seed_specs[h], error)) return error;
+            if (!exr::read_file_parts(r.seeds[h], r.max_pixels, run.seeds[h], error)) return error;
     run.base_name = run.have_seeds() ? r.seeds[0] : r.separate_file(Half::A, BufferKind::Noisy);
     if (!read_native_image(run.base_name, r.max_pixels, run.base, error,
                            [&] { return run.keep_going(0.0f, "loading"); }))
         return error;
     if (run.have_seeds())
-        if (std::string m =
-                window_mismatch(run.seed_specs[1], r.seeds[1], run.base.spec, run.base_name);
+        if (std::string m = exr::window_mismatch(run.seeds[1].window, r.seeds[1],
+                                                 run.base.file.window, run.base_name);
             !m.empty())
             return m;
     if (!r.reference.empty()) {
-        std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(r.reference);
-        if (!in) return r.reference + ": cannot read: " + OIIO::geterror();
-        oiio::FileParts file;
-        if (!oiio::read_file_parts(*in, r.reference, file, error)) return error;
-        run.reference_spec = file.spec;
-        if (std::string m =
-                window_mismatch(run.reference_spec, r.reference, run.base.spec, run.base_name);
+        if (!exr::read_file_parts(r.reference, r.max_pixels, run.reference, error)) return error;
+        if (std::string m = exr::window_mismatch(run.reference.window, r.reference,
+                                                 run.base.file.window, run.base_name);
             !m.empty())
             return m;
     }
-    const OIIO::ImageSpec& spec = run.base.spec;
-    detail(run, run.base_name + ": " + std::to_string(spec.width) + "x" +
-                    std::to_string(spec.height) + ", " + std::to_string(spec.nchannels) +
-                    " channels");
+    const exr::FileParts& base = run.base.file;
+    detail(run, run.base_name + ": " + std::to_string(base.window.width) + "x" +
+                    std::to_string(base.window.height) + ", " +
+                    std::to_string(base.channel_names.size()) + " channels");
 
     if (!run.have_seeds()) {  // separate files: at most the name given for the SSPC pass
         run.layers = {r.view_layer};
         return {};
     }
-    const std::vector<std::string> all = oiio::view_layers(run.seed_specs[0]);
+    const std::vector<std::string> all = exr::view_layers(run.seeds[0].channel_names);
     if (all.empty())
-        return r.seeds[0] + ": no view layers (channels: " + oiio::channel_list(run.seed_specs[0]) +
+        return r.seeds[0] +
+               ": no view layers (channels: " + exr::channel_list(run.seeds[0].channel_names) +
                "); not a Blender multilayer EXR: give passes with --noisy-a etc.";
     if (r.view_layer == "all") {
         run.layers = all;
@@ -286,7 +280,7 @@ std::string load_inputs(Run& run) {
     int composite_users = 0;
     for (size_t i = 0; i < run.layers.size(); ++i) {
         LayerInputs& in = run.inputs[i];
-        if (!load_layer_inputs(r, run.seed_specs, run.layers[i], run.base.spec, run.base_name, in,
+        if (!load_layer_inputs(r, run.seeds, run.layers[i], run.base.file.window, run.base_name, in,
                                error, [&] { return run.keep_going(0.0f, "loading"); }))
             return error;
         if (r.replace_combined)
@@ -324,33 +318,28 @@ std::string load_references(Run& run) {
     std::string error;
     for (size_t i = 0; i < run.layers.size(); ++i) {
         run.reference_passes[i] =
-            reference_pass(run.reference_spec, r.reference, run.layers[i], error);
+            reference_pass(run.reference.channel_names, r.reference, run.layers[i], error);
         if (run.reference_passes[i].empty()) return error;
-        OIIO::ImageBuf ref = oiio::load_pass(r.reference, run.reference_passes[i], r.max_pixels);
-        if (ref.has_error()) return ref.geterror();
+        exr::PassImage ref;
+        if (!exr::load_pass(r.reference, run.reference_passes[i], r.max_pixels, ref, error))
+            return error;
         if (std::string m = run.colour.to_linear(ref); !m.empty()) return r.reference + ": " + m;
-        if (!rgb_planes(ref, run.references[i], error))
-            return r.reference + ": " + run.reference_passes[i] + ": " + error;
+        run.references[i] = rgb_planes(ref);
     }
     return {};
 }
 
 // Fills the scene-linear images and the metrics of `o` from its inputs and result.
-bool measure_layer(const LayerInputs& in, const oiio::FloatPlanes& reference,
+void measure_layer(const LayerInputs& in, const exr::FloatPlanes& reference,
                    const std::string& reference_file, const std::string& reference_pass,
-                   LayerOutcome& o, std::string& error) {
-    oiio::FloatPlanes ya, yb, za, zb;
-    const oiio::PassBuffers a = in.half(Half::A), b = in.half(Half::B);
-    if (!rgb_planes(*a[BufferKind::Noisy], ya, error) ||
-        !rgb_planes(*b[BufferKind::Noisy], yb, error) ||
-        !rgb_planes(*a[BufferKind::Denoised], za, error) ||
-        !rgb_planes(*b[BufferKind::Denoised], zb, error) ||
-        !oiio::read_float_planes(o.corrected, {0, 1, 2}, o.corrected_linear, error))
-        return false;
-    o.noisy_mean = oiio::mean_of(ya, yb);
-    o.denoised_mean = oiio::mean_of(za, zb);
+                   LayerOutcome& o) {
+    o.noisy_mean = exr::mean_of(rgb_planes(in.buffer(Half::A, BufferKind::Noisy)),
+                                rgb_planes(in.buffer(Half::B, BufferKind::Noisy)));
+    o.denoised_mean = exr::mean_of(rgb_planes(in.buffer(Half::A, BufferKind::Denoised)),
+                                   rgb_planes(in.buffer(Half::B, BufferKind::Denoised)));
+    o.corrected_linear = o.corrected.select({0, 1, 2});
     o.reference = reference;
-    if (reference_file.empty()) return true;
+    if (reference_file.empty()) return;
     LayerMetrics m;
     m.view_layer = o.view_layer;
     m.reference_file = reference_file;
@@ -359,7 +348,6 @@ bool measure_layer(const LayerInputs& in, const oiio::FloatPlanes& reference,
     m.denoised = measure(o.denoised_mean, o.reference);
     m.corrected = measure(o.corrected_linear, o.reference);
     o.metrics = m;
-    return true;
 }
 
 // Corrects layer `i` into run.outcomes[i]; "" or the problem (run.cancelled when stopped).
@@ -383,11 +371,12 @@ std::string correct_layer(Run& run, size_t i) {
             run.cancelled = true;
         return !run.cancelled;
     };
-    const bool ok = oiio::post_correct(o.corrected, in.half(Half::A), in.half(Half::B), r.options,
-                                       &o.report, progress);
+    std::string error;
+    const bool ok = exr::correct_passes(in.half(Half::A), in.half(Half::B), r.options, &o.report,
+                                        progress, o.corrected, error);
     bar.finish();
     if (!ok && !run.cancelled && !interrupt_requested())
-        return (layer.empty() ? "" : layer + ": ") + o.corrected.geterror();
+        return (layer.empty() ? "" : layer + ": ") + error;
     if (!ok || run.cancelled) return "cancelled";  // even when it came with the final "done"
     char seconds[32];
     std::snprintf(seconds, sizeof seconds, "%.2f", o.report.total_seconds);
@@ -398,11 +387,8 @@ std::string correct_layer(Run& run, size_t i) {
     note(run, layer_label(layer) + ": " + estimate_text(o.report));
     if (!o.report.selection.empty())
         note(run, layer_label(layer) + ": auto chose " + o.report.selection);
-    std::string error;
-    const bool keep_linear = !r.reference.empty() || !r.preview.empty();
-    if (keep_linear &&
-        !measure_layer(in, run.references[i], r.reference, run.reference_passes[i], o, error))
-        return error;
+    if (!r.reference.empty() || !r.preview.empty())
+        measure_layer(in, run.references[i], r.reference, run.reference_passes[i], o);
     if (std::string m = run.colour.from_linear(o.corrected); !m.empty())
         return "the corrected image: " + m;
     return {};
@@ -427,9 +413,10 @@ std::string write_outputs(Run& run) {
     const FileRequest& r = run.request;
     std::string error;
     if (!add_corrected_passes(run.base, run.outcomes, r.replace_combined, error)) return error;
-    add_sspc_metadata(run.base.spec, r.options, run.outcomes, r.colorspace, r.replace_combined);
+    add_sspc_metadata(run.base.file.parts[0], r.options, run.outcomes, r.colorspace,
+                      r.replace_combined);
     CheckedOutputProxy output(run.output_file.descriptor(), run.output_file.temporary_path());
-    if (!write_native_image(output, run.output_file.temporary_path(), "openexr", run.base, error,
+    if (!write_native_image(output, run.base, error,
                             [&] { return run.keep_going(1.0f, "writing"); }))
         return r.output + ": " + error;
     run.result.report = run_report(r.output, run.outcomes);
@@ -441,9 +428,7 @@ std::string write_outputs(Run& run) {
     }
     if (!r.preview.empty()) {
         CheckedOutputProxy file(run.preview_file.descriptor(), run.preview_file.temporary_path());
-        if (!write_preview(file, run.preview_file.temporary_path(), "", run.outcomes, run.colour,
-                           error))
-            return r.preview + ": " + error;
+        if (!write_preview(file, run.outcomes, run.colour, error)) return r.preview + ": " + error;
     }
     return {};
 }
@@ -467,7 +452,6 @@ std::string commit_outputs(Run& run) {
 RunResult run_sspc(const FileRequest& request, const RunHooks& hooks) {
     if (std::string problem = check_request(request); !problem.empty())
         return failed(problem, kExitUsage);
-    if (request.options.threads > 0) OIIO::attribute("threads", request.options.threads);
     Run run(request, hooks);
     using Stage = std::string (*)(Run&);
     for (Stage stage : {reserve_outputs, read_headers, load_inputs, load_references, correct_layers,

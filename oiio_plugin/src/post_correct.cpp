@@ -9,8 +9,9 @@
 #include <utility>
 #include <vector>
 
-#include "sspc/oiio/channel_selection.hpp"
-#include "sspc/oiio/float_planes.hpp"
+#include "sspc/exr/channel_selection.hpp"
+#include "sspc/exr/pass_correction.hpp"
+#include "sspc/oiio/image_buffers.hpp"
 
 namespace sspc::oiio {
 
@@ -24,17 +25,7 @@ struct NamedBuffer {
     BufferKind kind;
 };
 
-std::string window_text(const OIIO::ImageSpec& s) {
-    return std::to_string(s.width) + "x" + std::to_string(s.height) + (s.x < 0 ? "" : "+") +
-           std::to_string(s.x) + (s.y < 0 ? "" : "+") + std::to_string(s.y);
-}
-
-bool same_window(const OIIO::ImageSpec& a, const OIIO::ImageSpec& b) {
-    return a.x == b.x && a.y == b.y && a.width == b.width && a.height == b.height && a.z == b.z &&
-           a.depth == b.depth;
-}
-
-// The buffers of both halves, kind by kind (A before B): the order errors are checked in.
+// The buffers of both halves, kind by kind (A before B).
 std::vector<NamedBuffer> named_buffers(const PassBuffers& a, const PassBuffers& b) {
     std::vector<NamedBuffer> buffers;
     for (BufferKind k : kAllBufferKinds)
@@ -43,47 +34,36 @@ std::vector<NamedBuffer> named_buffers(const PassBuffers& a, const PassBuffers& 
     return buffers;
 }
 
-// Checks presence, pairing, readability and data windows; returns an error message or "".
-std::string check_buffers(const std::vector<NamedBuffer>& buffers) {
-    for (const NamedBuffer& n : buffers)
-        if (buffer_kind_required(n.kind) && !n.buf) return n.name + " is missing";
-    for (size_t i = 0; i + 1 < buffers.size(); i += 2) {
-        const NamedBuffer &first = buffers[i], &second = buffers[i + 1];
-        if (bool(first.buf) != bool(second.buf)) {
-            const NamedBuffer& given = first.buf ? first : second;
-            const NamedBuffer& missing = first.buf ? second : first;
-            return given.name + " is given but " + missing.name +
-                   " is not: give both halves or neither";
-        }
+// The channels of `spec` a buffer of `kind` is read with: those its role selects, once each
+// (and the alpha channel beside noisy_a's colours); all of them when the role finds none, so
+// that exr::correct_passes() names what the buffer has.
+std::vector<int> channels_to_read(const OIIO::ImageSpec& spec, Half half, BufferKind kind) {
+    std::vector<int> channels = exr::select_channels(spec.channelnames, exr::channel_role(kind));
+    if (channels.empty()) {
+        for (int c = 0; c < spec.nchannels; ++c) channels.push_back(c);
+        return channels;
     }
-    for (const NamedBuffer& n : buffers) {
+    channels.erase(std::unique(channels.begin(), channels.end()), channels.end());
+    if (half == Half::A && kind == BufferKind::Noisy)
+        if (int alpha = exr::select_alpha_channel(spec.channelnames, channels[0]); alpha >= 0)
+            channels.push_back(alpha);
+    return channels;
+}
+
+// Every input as a PassImage, in `buffers`' order; "" or the problem.
+std::string read_inputs(const std::vector<NamedBuffer>& buffers,
+                        std::vector<exr::PassImage>& images) {
+    images.resize(buffers.size());
+    for (size_t i = 0; i < buffers.size(); ++i) {
+        const NamedBuffer& n = buffers[i];
         if (!n.buf) continue;
         n.buf->spec();  // a lazily read buffer reads its header here
         if (n.buf->has_error()) return "cannot read " + n.name + ": " + n.buf->geterror(false);
         if (!n.buf->initialized()) return n.name + " is not initialised";
         if (n.buf->deep()) return n.name + " is a deep image";
-    }
-    const OIIO::ImageSpec& ref = buffers[0].buf->spec();
-    for (const NamedBuffer& n : buffers)
-        if (n.buf && !same_window(n.buf->spec(), ref))
-            return n.name + " is " + window_text(n.buf->spec()) + " but noisy_a is " +
-                   window_text(ref);
-    return {};
-}
-
-// Every input as float planes, in `buffers`' order; "" or the problem.
-std::string read_inputs(const std::vector<NamedBuffer>& buffers, std::vector<FloatPlanes>& planes) {
-    planes.resize(buffers.size());
-    for (size_t i = 0; i < buffers.size(); ++i) {
-        const NamedBuffer& n = buffers[i];
-        if (!n.buf) continue;
-        const ChannelRole role = channel_role(n.kind);
-        const std::vector<int> channels = select_channels(n.buf->spec(), role);
-        if (channels.empty())
-            return n.name + " has channels (" + channel_list(n.buf->spec()) + ") but needs " +
-                   std::string(needed_channels(role));
         std::string error;
-        if (!read_float_planes(*n.buf, channels, planes[i], error))
+        if (!to_pass_image(*n.buf, channels_to_read(n.buf->spec(), n.half, n.kind), images[i],
+                           error))
             return "cannot read " + n.name + ": " + error;
     }
     return {};
@@ -128,24 +108,20 @@ OIIO::ImageSpec output_spec(const OIIO::ROI& region, const OIIO::ImageSpec& ref,
     return spec;
 }
 
-// Interleaved float pixels of `region` from the corrected planes (and alpha); outside the
-// image they stay 0.
-std::vector<float> region_pixels(const OIIO::ROI& region, const OIIO::ImageSpec& ref,
-                                 const FloatPlanes& corrected, const FloatPlanes& alpha) {
+// Interleaved float pixels of `region` from the corrected image; outside it they stay 0.
+std::vector<float> region_pixels(const OIIO::ROI& region, const exr::PassImage& corrected) {
     const int nc = region.chend;
+    const exr::DataWindow& w = corrected.window;
     std::vector<float> pixels(size_t(region.width()) * size_t(region.height()) * size_t(nc), 0.0f);
-    const size_t plane = size_t(ref.width) * size_t(ref.height);
-    const int y0 = std::max(region.ybegin, ref.y), y1 = std::min(region.yend, ref.y + ref.height);
-    const int x0 = std::max(region.xbegin, ref.x), x1 = std::min(region.xend, ref.x + ref.width);
+    const int y0 = std::max(region.ybegin, w.y), y1 = std::min(region.yend, w.y + w.height);
+    const int x0 = std::max(region.xbegin, w.x), x1 = std::min(region.xend, w.x + w.width);
     for (int y = y0; y < y1; ++y)
         for (int x = x0; x < x1; ++x) {
-            const size_t src = size_t(y - ref.y) * size_t(ref.width) + size_t(x - ref.x);
+            const size_t src = size_t(y - w.y) * size_t(w.width) + size_t(x - w.x);
             float* out = &pixels[(size_t(y - region.ybegin) * size_t(region.width()) +
                                   size_t(x - region.xbegin)) *
                                  size_t(nc)];
-            for (int c = 0; c < std::min(nc, 3); ++c)
-                out[c] = corrected.data[size_t(c) * plane + src];
-            if (nc == 4) out[3] = alpha.data[src];
+            for (int c = 0; c < nc; ++c) out[c] = corrected.plane(c)[src];
         }
     return pixels;
 }
@@ -160,38 +136,35 @@ bool post_correct(OIIO::ImageBuf& dst, const PassBuffers& a, const PassBuffers& 
         return false;
     };
     const std::vector<NamedBuffer> buffers = named_buffers(a, b);
-    if (std::string problem = check_buffers(buffers); !problem.empty()) return fail(problem);
     // All inputs are read before dst is touched: dst may be one of them.
-    std::vector<FloatPlanes> planes;
-    if (std::string problem = read_inputs(buffers, planes); !problem.empty()) return fail(problem);
-    const OIIO::ImageBuf& noisy_a = *a[BufferKind::Noisy];
-    const OIIO::ImageSpec& ref = noisy_a.spec();
-    const int alpha_channel =
-        select_alpha_channel(ref, select_channels(ref, ChannelRole::Colour)[0]);
-    FloatPlanes alpha;
-    std::string error;
-    if (alpha_channel >= 0 && !read_float_planes(noisy_a, {alpha_channel}, alpha, error))
-        return fail("cannot read noisy_a's alpha: " + error);
-    const int out_channels = alpha_channel >= 0 ? 4 : 3;
+    std::vector<exr::PassImage> images;
+    if (std::string problem = read_inputs(buffers, images); !problem.empty()) return fail(problem);
+    exr::PassImages half_a, half_b;
+    for (size_t i = 0; i < buffers.size(); ++i)
+        if (buffers[i].buf)
+            (buffers[i].half == Half::A ? half_a : half_b)[buffers[i].kind] = &images[i];
     // The output region, checked before the (long) correction runs.
     OIIO::ROI region;
-    if (std::string problem = output_region(dst, roi, ref, out_channels, region); !problem.empty())
-        return fail(problem);
-
-    sspc::Inputs in;
-    for (size_t i = 0; i < buffers.size(); ++i)
-        in.view(buffers[i].half, buffers[i].kind) = planes[i].view();
+    if (const OIIO::ImageBuf* noisy_a = a[BufferKind::Noisy]) {
+        const std::vector<std::string>& names = half_a[BufferKind::Noisy]->channel_names;
+        const std::vector<int> colour = exr::select_channels(names, exr::ChannelRole::Colour);
+        const bool alpha = !colour.empty() && exr::select_alpha_channel(names, colour[0]) >= 0;
+        if (std::string problem = output_region(dst, roi, noisy_a->spec(), alpha ? 4 : 3, region);
+            !problem.empty())
+            return fail(problem);
+    }
     sspc::Options opt = options;
     if (nthreads > 0) opt.threads = nthreads;
-    FloatPlanes corrected = FloatPlanes::zeros(ref.width, ref.height, 3);
-    const sspc::Status status = sspc::correct(corrected.mutable_view(), in, opt, report, progress);
-    if (!status)
-        return fail(status.code == sspc::Status::Code::Cancelled ? "cancelled" : status.message);
-
+    exr::PassImage corrected;
+    std::string error;
+    if (!exr::correct_passes(half_a, half_b, opt, report, progress, corrected, error))
+        return fail(error);
+    const OIIO::ImageSpec& ref = a[BufferKind::Noisy]->spec();
+    const int out_channels = int(corrected.channel_names.size());
     if (!dst.initialized())
         dst.reset(output_spec(region, ref, out_channels), OIIO::InitializePixels::Yes);
     if (region.width() <= 0 || region.height() <= 0) return true;
-    const std::vector<float> pixels = region_pixels(region, ref, corrected, alpha);
+    const std::vector<float> pixels = region_pixels(region, corrected);
     if (!dst.set_pixels(region, OIIO::TypeFloat, pixels.data()))
         return dst.has_error() ? false : fail("cannot write dst");
     return true;

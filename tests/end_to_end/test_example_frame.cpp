@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "sspc/oiio/blender_passes.hpp"
+#include "sspc/oiio/image_buffers.hpp"
 #include "sspc/sspc.hpp"
 
 namespace sspc {

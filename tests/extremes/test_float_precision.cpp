@@ -21,7 +21,7 @@
 #include "half_frame.hpp"
 #include "parameter_network.hpp"
 #include "random_frame.hpp"
-#include "sspc/oiio/blender_passes.hpp"
+#include "sspc/oiio/image_buffers.hpp"
 
 namespace sspc::testing {
 namespace {

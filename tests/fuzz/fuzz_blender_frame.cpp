@@ -7,7 +7,6 @@
 // or uncaught exception is a bug; an error message is the expected outcome for bad bytes.
 //
 // Built by scripts/fuzz.sh (clang, -DSSPC_BUILD_FUZZERS=ON); not part of CI.
-#include <OpenImageIO/imageio.h>
 #include <unistd.h>
 
 #include <array>
@@ -22,8 +21,8 @@
 #include "file_request.hpp"
 #include "frame_inputs.hpp"
 #include "native_image.hpp"
-#include "sspc/oiio/blender_passes.hpp"
-#include "sspc/oiio/post_correct.hpp"
+#include "sspc/exr/blender_passes.hpp"
+#include "sspc/exr/pass_correction.hpp"
 #include "sspc/sspc.hpp"
 
 namespace {
@@ -59,23 +58,25 @@ sspc::file_route::FileRequest request(bool with_visibility_and_depth) {
 // run_sspc()'s reading of the seeds, as far as the first progress report of the correction.
 void read_frame(const sspc::file_route::FileRequest& r) {
     std::string error;
-    std::array<OIIO::ImageSpec, 2> specs;
+    std::array<sspc::exr::FileParts, 2> seeds;
     for (size_t h = 0; h < 2; ++h)
-        if (!sspc::file_route::read_exr_header(r.seeds[h], r.max_pixels, specs[h], error)) return;
+        if (!sspc::exr::read_file_parts(r.seeds[h], r.max_pixels, seeds[h], error)) return;
     sspc::file_route::NativeImage base;
     if (!sspc::file_route::read_native_image(r.seeds[0], r.max_pixels, base, error)) return;
-    if (!sspc::file_route::window_mismatch(specs[1], r.seeds[1], base.spec, r.seeds[0]).empty())
+    if (!sspc::exr::window_mismatch(seeds[1].window, r.seeds[1], base.file.window, r.seeds[0])
+             .empty())
         return;
-    std::vector<std::string> layers = sspc::oiio::view_layers(specs[0]);
+    std::vector<std::string> layers = sspc::exr::view_layers(seeds[0].channel_names);
     if (layers.size() > 4) layers.resize(4);  // a header can name thousands
     for (const std::string& layer : layers) {
         sspc::file_route::LayerInputs inputs;
-        if (!sspc::file_route::load_layer_inputs(r, specs, layer, base.spec, r.seeds[0], inputs,
-                                                 error))
+        if (!sspc::file_route::load_layer_inputs(r, seeds, layer, base.file.window, r.seeds[0],
+                                                 inputs, error))
             continue;
-        OIIO::ImageBuf corrected;
-        sspc::oiio::post_correct(corrected, inputs.half(sspc::Half::A), inputs.half(sspc::Half::B),
-                                 r.options, nullptr, [](float, std::string_view) { return false; });
+        sspc::exr::PassImage corrected;
+        sspc::exr::correct_passes(
+            inputs.half(sspc::Half::A), inputs.half(sspc::Half::B), r.options, nullptr,
+            [](float, std::string_view) { return false; }, corrected, error);
     }
 }
 
@@ -87,7 +88,6 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
                                           ? "/dev/shm"
                                           : std::filesystem::temp_directory_path();
     g_seed_path = (dir / ("sspc_fuzz_" + std::to_string(getpid()) + ".exr")).string();
-    OIIO::attribute("threads", 1);
     std::atexit([] { std::remove(g_seed_path.c_str()); });
     return 0;
 }
@@ -96,6 +96,5 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
     if (!write_file(g_seed_path, data, size)) return 0;
     read_frame(request(false));
     read_frame(request(true));
-    OIIO::geterror();  // drop OIIO's pending global error, which would otherwise pile up
     return 0;
 }

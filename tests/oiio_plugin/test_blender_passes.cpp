@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Blender multilayer pass naming and the choice of noisy/denoised/feature passes (issue 3).
-#include "sspc/oiio/blender_passes.hpp"
+#include "sspc/exr/blender_passes.hpp"
+#include "sspc/oiio/image_buffers.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,8 +12,8 @@
 
 namespace {
 
-using sspc::oiio::PassRequest;
-using sspc::oiio::ResolvedPasses;
+using sspc::exr::PassRequest;
+using sspc::exr::ResolvedPasses;
 
 // A spec whose channels are `pass`.R/G/B(/A) etc. for each listed pass.
 OIIO::ImageSpec spec_with(const std::vector<std::pair<std::string, std::string>>& passes) {
@@ -34,12 +35,12 @@ OIIO::ImageSpec blender_spec(bool cycles_denoised) {
 }
 
 TEST(BlenderPasses, ChannelNamesSplitFromTheRightSoLayerNamesMayHoldDots) {
-    const auto parts = sspc::oiio::split_channel_name("My.Layer.Denoising Albedo.R");
+    const auto parts = sspc::exr::split_channel_name("My.Layer.Denoising Albedo.R");
     EXPECT_EQ(parts.layer, "My.Layer");
     EXPECT_EQ(parts.pass, "Denoising Albedo");
     EXPECT_EQ(parts.channel, "R");
     EXPECT_EQ(parts.full_pass(), "My.Layer.Denoising Albedo");
-    EXPECT_EQ(sspc::oiio::split_channel_name("R").full_pass(), "");
+    EXPECT_EQ(sspc::exr::split_channel_name("R").full_pass(), "");
 }
 
 TEST(BlenderPasses, ViewLayersAreListedInFileOrderWithoutComposite) {
@@ -47,22 +48,25 @@ TEST(BlenderPasses, ViewLayersAreListedInFileOrderWithoutComposite) {
                                       {"Front.Combined", "RGBA"},
                                       {"Back.Combined", "RGBA"},
                                       {"Front.AO", "RGB"}});
-    EXPECT_EQ(sspc::oiio::view_layers(spec), (std::vector<std::string>{"Front", "Back"}));
-    EXPECT_TRUE(sspc::oiio::view_layers(spec_with({{"", "RGBA"}})).empty());
+    EXPECT_EQ(sspc::exr::view_layers(spec.channelnames),
+              (std::vector<std::string>{"Front", "Back"}));
+    EXPECT_TRUE(sspc::exr::view_layers(spec_with({{"", "RGBA"}}).channelnames).empty());
 }
 
 TEST(BlenderPasses, PassChannelsComeInRgbaOrderWhateverTheFileOrder) {
     const OIIO::ImageSpec spec = spec_with({{"VL.Combined", "ABGR"}, {"VL.Normal", "ZYX"}});
-    const std::vector<int> rgba = sspc::oiio::pass_channels(spec, "VL.Combined");
+    const std::vector<int> rgba = sspc::exr::pass_channels(spec.channelnames, "VL.Combined");
     EXPECT_EQ(rgba, (std::vector<int>{3, 2, 1, 0}));
-    EXPECT_EQ(sspc::oiio::pass_channels(spec, "VL.Normal"), (std::vector<int>{6, 5, 4}));
-    EXPECT_TRUE(sspc::oiio::pass_channels(spec, "VL.Missing").empty());
+    EXPECT_EQ(sspc::exr::pass_channels(spec.channelnames, "VL.Normal"),
+              (std::vector<int>{6, 5, 4}));
+    EXPECT_TRUE(sspc::exr::pass_channels(spec.channelnames, "VL.Missing").empty());
 }
 
 TEST(BlenderPasses, WithoutNoisyImageNoisyIsCombinedAndDenoisedIsComposite) {
     ResolvedPasses r;
     std::string error;
-    ASSERT_TRUE(sspc::oiio::resolve_passes(blender_spec(false), "a.exr", "ViewLayer", {}, r, error))
+    ASSERT_TRUE(sspc::exr::resolve_passes(blender_spec(false).channelnames, "a.exr", "ViewLayer",
+                                          {}, r, error))
         << error;
     EXPECT_EQ(r[sspc::BufferKind::Noisy], "ViewLayer.Combined");
     EXPECT_EQ(r[sspc::BufferKind::Denoised], "Composite.Combined");
@@ -75,7 +79,8 @@ TEST(BlenderPasses, WithoutNoisyImageNoisyIsCombinedAndDenoisedIsComposite) {
 TEST(BlenderPasses, WithNoisyImageNoisyIsNoisyImageAndDenoisedIsCombined) {
     ResolvedPasses r;
     std::string error;
-    ASSERT_TRUE(sspc::oiio::resolve_passes(blender_spec(true), "a.exr", "ViewLayer", {}, r, error))
+    ASSERT_TRUE(sspc::exr::resolve_passes(blender_spec(true).channelnames, "a.exr", "ViewLayer", {},
+                                          r, error))
         << error;
     EXPECT_EQ(r[sspc::BufferKind::Noisy], "ViewLayer.Noisy Image");
     EXPECT_EQ(r[sspc::BufferKind::Denoised], "ViewLayer.Combined");
@@ -95,10 +100,12 @@ TEST(BlenderPasses, EitherBlendersNameOfTheAmbientOcclusionPassFindsIt) {
         request.visibility_pass = name;
         ResolvedPasses r;
         std::string error;
-        ASSERT_TRUE(sspc::oiio::resolve_passes(older, "a.exr", "ViewLayer", request, r, error))
+        ASSERT_TRUE(
+            sspc::exr::resolve_passes(older.channelnames, "a.exr", "ViewLayer", request, r, error))
             << error;
         EXPECT_EQ(r[sspc::BufferKind::Visibility], "ViewLayer.AO");
-        ASSERT_TRUE(sspc::oiio::resolve_passes(newer, "b.exr", "ViewLayer", request, r, error))
+        ASSERT_TRUE(
+            sspc::exr::resolve_passes(newer.channelnames, "b.exr", "ViewLayer", request, r, error))
             << error;
         EXPECT_EQ(r[sspc::BufferKind::Visibility], "ViewLayer.Ambient Occlusion");
     }
@@ -113,8 +120,8 @@ TEST(BlenderPasses, OverridesAreLookedUpInTheViewLayerThenAsFullNames) {
     request.wanted[size_t(sspc::BufferKind::Visibility)] = true;
     ResolvedPasses r;
     std::string error;
-    ASSERT_TRUE(
-        sspc::oiio::resolve_passes(blender_spec(true), "a.exr", "ViewLayer", request, r, error))
+    ASSERT_TRUE(sspc::exr::resolve_passes(blender_spec(true).channelnames, "a.exr", "ViewLayer",
+                                          request, r, error))
         << error;
     EXPECT_EQ(r[sspc::BufferKind::Noisy], "ViewLayer.Combined");
     EXPECT_EQ(r[sspc::BufferKind::Denoised], "Composite.Combined");
@@ -128,7 +135,8 @@ TEST(BlenderPasses, MissingAlbedoIsAnErrorNamingTheFileAndThePass) {
                                             {"ViewLayer.Denoising Normal", "XYZ"}});
     ResolvedPasses r;
     std::string error;
-    EXPECT_FALSE(sspc::oiio::resolve_passes(spec, "seed_a.exr", "ViewLayer", {}, r, error));
+    EXPECT_FALSE(
+        sspc::exr::resolve_passes(spec.channelnames, "seed_a.exr", "ViewLayer", {}, r, error));
     EXPECT_EQ(error,
               "seed_a.exr: no pass 'ViewLayer.Denoising Albedo' (have: Composite.Combined, "
               "ViewLayer.Combined, ViewLayer.Denoising Normal); render with the view layer's "
@@ -139,14 +147,15 @@ TEST(BlenderPasses, MissingAlbedoIsAnErrorNamingTheFileAndThePass) {
 TEST(BlenderPasses, UnknownViewLayerAndUnknownOverrideAreErrors) {
     ResolvedPasses r;
     std::string error;
-    EXPECT_FALSE(sspc::oiio::resolve_passes(blender_spec(false), "a.exr", "Nope", {}, r, error));
+    EXPECT_FALSE(
+        sspc::exr::resolve_passes(blender_spec(false).channelnames, "a.exr", "Nope", {}, r, error));
     EXPECT_NE(error.find("a.exr: no view layer 'Nope' (have: ViewLayer)"), std::string::npos)
         << error;
     PassRequest request;
     request.visibility_pass = "Shadow";
     request.wanted[size_t(sspc::BufferKind::Visibility)] = true;
-    EXPECT_FALSE(
-        sspc::oiio::resolve_passes(blender_spec(false), "a.exr", "ViewLayer", request, r, error));
+    EXPECT_FALSE(sspc::exr::resolve_passes(blender_spec(false).channelnames, "a.exr", "ViewLayer",
+                                           request, r, error));
     EXPECT_NE(error.find("no pass 'ViewLayer.Shadow'"), std::string::npos) << error;
 }
 

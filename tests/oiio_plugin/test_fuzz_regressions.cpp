@@ -8,8 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "sspc/oiio/blender_passes.hpp"
-#include "sspc/oiio/exr_header_check.hpp"
+#include "sspc/exr/blender_passes.hpp"
+#include "sspc/exr/exr_header_check.hpp"
+#include "sspc/oiio/image_buffers.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -28,7 +29,7 @@ TEST(FuzzRegressions, StringAttributeLargerThanTheFileIsRefusedBeforeOpenExrRead
     const std::string expected = file +
                                  ": header attribute 'Scene' (string) declares 1392508933 bytes "
                                  "but the file has ";
-    const std::string problem = sspc::oiio::exr_header_problem(file, sspc::oiio::kDefaultMaxPixels);
+    const std::string problem = sspc::exr::exr_header_problem(file, sspc::exr::kDefaultMaxPixels);
     EXPECT_EQ(problem.rfind(expected, 0), 0u) << problem;
     EXPECT_NE(problem.find("; the file is damaged or truncated"), std::string::npos) << problem;
 
@@ -56,7 +57,7 @@ TEST(FuzzRegressions, StringAttributeLargerThanTheFileIsRefusedBeforeOpenExrRead
 // reads it and finds the same declaration.
 TEST(FuzzRegressions, ChannelListLongerThanDeclaredIsFollowedAsOpenExrReadsIt) {
     const std::string file = fuzz_input("fuzz_channel_list_longer_than_declared.exr");
-    const std::string problem = sspc::oiio::exr_header_problem(file, sspc::oiio::kDefaultMaxPixels);
+    const std::string problem = sspc::exr::exr_header_problem(file, sspc::exr::kDefaultMaxPixels);
     EXPECT_EQ(problem.rfind(file + ": header attribute 'cycles.ViewLayer.synchronization_time' "
                                    "(string) declares 805306376 bytes but the file has ",
                             0),

@@ -15,7 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "sspc/oiio/blender_passes.hpp"
+#include "sspc/exr/blender_passes.hpp"
+#include "sspc/oiio/image_buffers.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -227,7 +228,7 @@ TEST(MalformedFiles, PassMissingFromSeedBIsAnErrorNamingSeedBAndThePass) {
     ASSERT_TRUE(buf.read(0, 0, true, OIIO::TypeFloat));
     std::vector<int> keep;
     for (int c = 0; c < buf.nchannels(); ++c)
-        if (sspc::oiio::split_channel_name(buf.spec().channelnames[size_t(c)]).full_pass() !=
+        if (sspc::exr::split_channel_name(buf.spec().channelnames[size_t(c)]).full_pass() !=
             "ViewLayer.Denoising Normal")
             keep.push_back(c);
     OIIO::ImageBuf out;

@@ -1,17 +1,20 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Multi-part EXRs, as Blender 5.0 writes a multilayer render (one part per pass): read as the
-// channels of all parts (exr_parts.hpp), corrected exactly as the one-part file of the same
-// passes, and written back in parts, the SSPC pass in a part of its own.
+// channels of all parts (file_parts.hpp), corrected exactly as the one-part file of the same
+// passes, and written back in parts, the SSPC pass in a part of its own. And tiled EXRs, which
+// are corrected as their scanline twins and written back as scanlines.
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include <cstddef>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "sspc/oiio/blender_passes.hpp"
-#include "sspc/oiio/exr_parts.hpp"
+#include "sspc/exr/blender_passes.hpp"
+#include "sspc/exr/file_parts.hpp"
+#include "sspc/oiio/image_buffers.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -58,8 +61,8 @@ void write_as_parts(const std::string& source, const std::string& file) {
     ASSERT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeFloat, pixels.data()));
     std::vector<OIIO::ImageSpec> specs;
     std::vector<std::vector<float>> data;
-    for (const std::string& pass : sspc::oiio::pass_names(spec)) {
-        const std::vector<int> channels = sspc::oiio::pass_channels(spec, pass);
+    for (const std::string& pass : sspc::exr::pass_names(spec.channelnames)) {
+        const std::vector<int> channels = sspc::exr::pass_channels(spec.channelnames, pass);
         OIIO::ImageSpec part(spec.width, spec.height, int(channels.size()), OIIO::TypeFloat);
         part.channelnames.clear();
         for (int c : channels) part.channelnames.push_back(spec.channelnames[size_t(c)]);
@@ -115,7 +118,41 @@ TEST(MultiPartFiles, AreCorrectedAsTheOnePartFileAndWrittenBackInParts) {
     EXPECT_EQ(in->spec().get_string_attribute("sspc:view_layers"), "ViewLayer");
 }
 
-TEST(MultiPartFiles, APassSplitOverTwoPartsOrPartsOfOtherSizesAreRefusedByName) {
+// `source` rewritten tiled (32 x 32 tiles), every channel in its own pixel type.
+void write_tiled(const std::string& source, const std::string& file) {
+    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(source);
+    ASSERT_TRUE(in);
+    OIIO::ImageSpec spec = in->spec();
+    std::vector<std::byte> pixels(spec.image_bytes(true));
+    ASSERT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeUnknown, pixels.data()));
+    spec.tile_width = spec.tile_height = 32;
+    spec.tile_depth = 1;
+    std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(file);
+    ASSERT_TRUE(out->open(file, spec)) << out->geterror();
+    ASSERT_TRUE(out->write_image(OIIO::TypeUnknown, pixels.data())) << out->geterror();
+    ASSERT_TRUE(out->close());
+}
+
+TEST(MultiPartFiles, TiledSeedsAreCorrectedAsScanlineOnesAndWrittenAsScanlines) {
+    ScratchDir dir;
+    const std::string a = dir.file("tiled_A.exr"), b = dir.file("tiled_B.exr");
+    write_tiled(kSeedA, a);
+    write_tiled(kSeedB, b);
+    ASSERT_EQ(OIIO::ImageInput::open(a)->spec().tile_width, 32);
+    const auto scanlines = run_sspc(
+        std::vector<std::string>{kSeedA, kSeedB, "-o", dir.file("lines.exr")} + fast_options());
+    ASSERT_EQ(scanlines.exit_code, 0) << scanlines.err;
+    const auto tiled =
+        run_sspc(std::vector<std::string>{a, b, "-o", dir.file("tiled.exr")} + fast_options());
+    ASSERT_EQ(tiled.exit_code, 0) << tiled.err;
+    const std::vector<Part> expected = read_parts(dir.file("lines.exr"));
+    const std::vector<Part> output = read_parts(dir.file("tiled.exr"));
+    ASSERT_EQ(output.size(), 1u);
+    EXPECT_EQ(output[0].channels, expected[0].channels);
+    EXPECT_EQ(OIIO::ImageInput::open(dir.file("tiled.exr"))->spec().tile_width, 0);
+}
+
+TEST(MultiPartFiles, APassSplitOverTwoPartsIsReadWholeAndPartsOfOtherSizesAreRefused) {
     ScratchDir dir;
     const std::string file = dir.file("odd.exr");
     OIIO::ImageSpec first(8, 8, 2, OIIO::TypeFloat), second(8, 8, 2, OIIO::TypeFloat);
@@ -124,19 +161,20 @@ TEST(MultiPartFiles, APassSplitOverTwoPartsOrPartsOfOtherSizesAreRefusedByName) 
     second.channelnames = {"ViewLayer.Combined.B", "ViewLayer.Combined.A"};
     second.attribute("oiio:subimagename", "two");
     const OIIO::ImageSpec specs[] = {first, second};
-    const std::vector<float> zeros(8 * 8 * 2, 0.0f);
+    const std::vector<float> zeros(8 * 8 * 2, 0.0f), ones(8 * 8 * 2, 1.0f);
     std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(file);
     ASSERT_TRUE(out->open(file, 2, specs));
     ASSERT_TRUE(out->write_image(OIIO::TypeFloat, zeros.data()));
     ASSERT_TRUE(out->open(file, specs[1], OIIO::ImageOutput::AppendSubimage));
-    ASSERT_TRUE(out->write_image(OIIO::TypeFloat, zeros.data()));
+    ASSERT_TRUE(out->write_image(OIIO::TypeFloat, ones.data()));
     ASSERT_TRUE(out->close());
+    // Channels are read by name from whichever part holds them.
     const OIIO::ImageBuf pass = sspc::oiio::load_pass(file, "ViewLayer.Combined");
-    ASSERT_TRUE(pass.has_error());
-    EXPECT_NE(pass.geterror().find(file + ": cannot read pass 'ViewLayer.Combined': its channels "
-                                          "are in several parts of the file"),
-              std::string::npos)
-        << pass.geterror();
+    ASSERT_FALSE(pass.has_error()) << pass.geterror();
+    EXPECT_EQ(pass.spec().channelnames, (std::vector<std::string>{"R", "G", "B", "A"}));
+    float rgba[4];
+    pass.getpixel(3, 5, rgba, 4);
+    EXPECT_EQ(std::vector<float>(rgba, rgba + 4), (std::vector<float>{0, 0, 1, 1}));
 
     const std::string sizes = dir.file("sizes.exr");
     OIIO::ImageSpec small(4, 4, 2, OIIO::TypeFloat);  // a smaller data window, same display
@@ -150,10 +188,9 @@ TEST(MultiPartFiles, APassSplitOverTwoPartsOrPartsOfOtherSizesAreRefusedByName) 
     ASSERT_TRUE(out->open(sizes, mixed[1], OIIO::ImageOutput::AppendSubimage));
     ASSERT_TRUE(out->write_image(OIIO::TypeFloat, zeros.data()));
     ASSERT_TRUE(out->close());
-    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(sizes);
-    sspc::oiio::FileParts parts;
+    sspc::exr::FileParts parts;
     std::string error;
-    EXPECT_FALSE(sspc::oiio::read_file_parts(*in, sizes, parts, error));
+    EXPECT_FALSE(sspc::exr::read_file_parts(sizes, sspc::exr::kDefaultMaxPixels, parts, error));
     EXPECT_EQ(error, sizes +
                          ": part 1 ('small') has another data window than part 0; sspc reads "
                          "parts of one size");

@@ -144,10 +144,10 @@ TEST(OutputFaults, WritersThroughTheCheckedProxyReportAFullDevice) {
     sspc::file_route::NativeImage image;
     std::string error;
     ASSERT_TRUE(sspc::file_route::read_native_image(sspc::test::example_file("example_A.exr"),
-                                                    sspc::oiio::kDefaultMaxPixels, image, error))
+                                                    sspc::exr::kDefaultMaxPixels, image, error))
         << error;
     sspc::file_route::CheckedOutputProxy exr(fd, "full.exr");
-    EXPECT_FALSE(sspc::file_route::write_native_image(exr, "full.exr", "openexr", image, error));
+    EXPECT_FALSE(sspc::file_route::write_native_image(exr, image, error));
     EXPECT_EQ(error.rfind("full.exr: ", 0), 0u) << error;
     EXPECT_NE(error.find("No space left on device"), std::string::npos) << error;
     EXPECT_EQ(exr.error(), "No space left on device");

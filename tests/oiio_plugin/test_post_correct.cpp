@@ -12,7 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "sspc/oiio/blender_passes.hpp"
+#include "sspc/exr/blender_passes.hpp"
+#include "sspc/oiio/image_buffers.hpp"
 #include "test_support.hpp"
 
 namespace {

@@ -11,7 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "sspc/oiio/blender_passes.hpp"
+#include "sspc/exr/blender_passes.hpp"
+#include "sspc/oiio/image_buffers.hpp"
 #include "sspc/oiio/post_correct.hpp"
 #include "test_support.hpp"
 

@@ -19,7 +19,8 @@
 #include <thread>
 #include <vector>
 
-#include "sspc/oiio/blender_passes.hpp"
+#include "sspc/exr/blender_passes.hpp"
+#include "sspc/oiio/image_buffers.hpp"
 #include "sspc/sspc.hpp"
 #include "test_support.hpp"
 
@@ -44,7 +45,7 @@ void write_renamed(const std::string& source, const std::string& file,
     OIIO::ImageBuf buf(source);
     ASSERT_TRUE(buf.read(0, 0, true, OIIO::TypeFloat)) << buf.geterror();
     for (std::string& name : buf.specmod().channelnames) {
-        const auto parts = sspc::oiio::split_channel_name(name);
+        const auto parts = sspc::exr::split_channel_name(name);
         for (const auto& [from, to] : renames)
             if (parts.full_pass() == from) name = to + "." + parts.channel;
     }
@@ -59,7 +60,7 @@ void write_without(const std::string& source, const std::string& file,
     std::vector<int> keep;
     for (int c = 0; c < buf.nchannels(); ++c) {
         const std::string pass =
-            sspc::oiio::split_channel_name(buf.spec().channelnames[size_t(c)]).full_pass();
+            sspc::exr::split_channel_name(buf.spec().channelnames[size_t(c)]).full_pass();
         if (std::find(drop.begin(), drop.end(), pass) == drop.end()) keep.push_back(c);
     }
     OIIO::ImageBuf out;
@@ -228,7 +229,7 @@ const char* const kBlenderConfig = "/usr/share/blender/datafiles/colormanagement
 void convert_passes(OIIO::ImageBuf& buf, const std::vector<std::string>& passes,
                     const std::string& from, const std::string& to, OIIO::ColorConfig& config) {
     for (const std::string& pass : passes) {
-        const std::vector<int> rgb = sspc::oiio::pass_channels(buf.spec(), pass);
+        const std::vector<int> rgb = sspc::exr::pass_channels(buf.spec().channelnames, pass);
         ASSERT_GE(rgb.size(), 3u) << pass;
         OIIO::ImageBuf colour, converted;
         ASSERT_TRUE(OIIO::ImageBufAlgo::channels(colour, buf, 3, {rgb[0], rgb[1], rgb[2]}));
@@ -276,7 +277,8 @@ TEST_F(SspcOutput, ColorspaceConvertsInputsToSceneLinearAndTheResultBack) {
     OIIO::ImageBuf result(out);
     ASSERT_TRUE(result.read(0, 0, true, OIIO::TypeFloat));
     convert_passes(result, {"ViewLayer.SSPC"}, "Linear ACEScg", "Linear", config);
-    const std::vector<int> rgb = sspc::oiio::pass_channels(result.spec(), "ViewLayer.SSPC");
+    const std::vector<int> rgb =
+        sspc::exr::pass_channels(result.spec().channelnames, "ViewLayer.SSPC");
     const char* names[] = {"R", "G", "B"};
     for (int c = 0; c < 3; ++c) {
         const std::vector<float> linear =
@@ -408,7 +410,7 @@ TEST(SspcCommand, InputThatIsNotAnExrIsAnError) {
                       fast_options());
     expect_clean_failure(r, dir, before, text + ": cannot read");
     r = run_sspc(std::vector<std::string>{png, kSeedB, "-o", dir.file("out.exr")} + fast_options());
-    expect_clean_failure(r, dir, before, png + ": not an OpenEXR file (png)");
+    expect_clean_failure(r, dir, before, png + ": cannot read: not an OpenEXR file");
 }
 
 TEST(SspcCommand, TruncatedExrIsAnError) {

@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <string>
 
-namespace sspc::oiio {
+namespace sspc::exr {
 
 /// Why the header of the OpenEXR file `filename` cannot be right, or "" when its declared sizes
 /// fit in the file and its data window holds at most `max_pixels` pixels (image_size_limit.hpp).
@@ -22,4 +22,4 @@ namespace sspc::oiio {
 /// truncated".
 std::string exr_header_problem(const std::string& filename, std::int64_t max_pixels);
 
-}  // namespace sspc::oiio
+}  // namespace sspc::exr

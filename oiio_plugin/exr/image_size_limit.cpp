@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include "sspc/oiio/image_size_limit.hpp"
+#include "sspc/exr/image_size_limit.hpp"
 
 #include <unistd.h>
 
@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <limits>
 
-namespace sspc::oiio {
+namespace sspc::exr {
 
 namespace {
 
@@ -32,26 +32,16 @@ std::string gigabytes(std::uint64_t bytes) {
     return text;
 }
 
-std::string window_text(const OIIO::ImageSpec& s) {
-    // Appended piece by piece: GCC 12 warns (-Wrestrict, falsely) on "x" + std::string.
-    std::string text = std::to_string(s.width);
-    text.append("x").append(std::to_string(s.height));
-    if (s.depth > 1) text.append("x").append(std::to_string(s.depth));
-    for (int origin : {s.x, s.y}) text.append(origin < 0 ? "" : "+").append(std::to_string(origin));
-    return text;
-}
-
 }  // namespace
 
-std::string oversized_image(const OIIO::ImageSpec& spec, std::string_view filename,
+std::string oversized_image(const DataWindow& window, std::string_view filename,
                             std::int64_t max_pixels, std::uint64_t bytes_per_pixel) {
     const std::string file(filename);
-    if (spec.width < 0 || spec.height < 0 || spec.depth < 0)
-        return file + ": the data window " + window_text(spec) + " has a negative size";
-    const std::uint64_t pixels = saturating_product(
-        saturating_product(std::uint64_t(spec.width), std::uint64_t(spec.height)),
-        std::uint64_t(std::max(spec.depth, 1)));
-    const std::string holds = file + ": the data window " + window_text(spec) + " holds " +
+    if (window.width < 0 || window.height < 0)
+        return file + ": the data window " + window.text() + " has a negative size";
+    const std::uint64_t pixels =
+        saturating_product(std::uint64_t(window.width), std::uint64_t(window.height));
+    const std::string holds = file + ": the data window " + window.text() + " holds " +
                               (pixels == kSaturated ? "more than 2^64" : std::to_string(pixels)) +
                               " pixels";
     if (pixels > std::uint64_t(std::max<std::int64_t>(max_pixels, 0)))
@@ -65,4 +55,4 @@ std::string oversized_image(const OIIO::ImageSpec& spec, std::string_view filena
     return {};
 }
 
-}  // namespace sspc::oiio
+}  // namespace sspc::exr

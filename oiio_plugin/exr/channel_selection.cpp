@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include "sspc/oiio/channel_selection.hpp"
+#include "sspc/exr/channel_selection.hpp"
 
 #include <array>
 
-namespace sspc::oiio {
+namespace sspc::exr {
 
 namespace {
 
@@ -13,15 +13,17 @@ std::string_view channel_prefix(std::string_view name) {
 }
 
 // The first triple of channels named prefix+n0, prefix+n1, prefix+n2 with one shared prefix.
-std::vector<int> named_triple(const OIIO::ImageSpec& spec, const std::array<const char*, 3>& n) {
-    for (int i = 0; i < spec.nchannels; ++i) {
-        const std::string& first = spec.channelnames[size_t(i)];
+std::vector<int> named_triple(const std::vector<std::string>& channels,
+                              const std::array<const char*, 3>& n) {
+    const int count = int(channels.size());
+    for (int i = 0; i < count; ++i) {
+        const std::string& first = channels[size_t(i)];
         if (channel_suffix(first) != n[0]) continue;
         const std::string_view prefix = channel_prefix(first);
         std::vector<int> found = {i};
         for (int k = 1; k < 3; ++k)
-            for (int j = 0; j < spec.nchannels; ++j) {
-                const std::string& other = spec.channelnames[size_t(j)];
+            for (int j = 0; j < count; ++j) {
+                const std::string& other = channels[size_t(j)];
                 if (channel_prefix(other) == prefix && channel_suffix(other) == n[size_t(k)]) {
                     found.push_back(j);
                     break;
@@ -32,9 +34,9 @@ std::vector<int> named_triple(const OIIO::ImageSpec& spec, const std::array<cons
     return {};
 }
 
-int named_single(const OIIO::ImageSpec& spec, std::string_view suffix) {
-    for (int i = 0; i < spec.nchannels; ++i)
-        if (channel_suffix(spec.channelnames[size_t(i)]) == suffix) return i;
+int named_single(const std::vector<std::string>& channels, std::string_view suffix) {
+    for (size_t i = 0; i < channels.size(); ++i)
+        if (channel_suffix(channels[i]) == suffix) return int(i);
     return -1;
 }
 
@@ -69,46 +71,43 @@ std::string_view channel_suffix(std::string_view name) {
     return dot == std::string_view::npos ? name : name.substr(dot + 1);
 }
 
-std::vector<int> select_channels(const OIIO::ImageSpec& spec, ChannelRole role) {
-    if (spec.nchannels <= 0) return {};
+std::vector<int> select_channels(const std::vector<std::string>& channels, ChannelRole role) {
+    const int count = int(channels.size());
+    if (count == 0) return {};
     switch (role) {
         case ChannelRole::Colour:
         case ChannelRole::Vector: {
             if (role == ChannelRole::Vector)
-                if (auto xyz = named_triple(spec, {"X", "Y", "Z"}); !xyz.empty()) return xyz;
-            if (auto rgb = named_triple(spec, {"R", "G", "B"}); !rgb.empty()) return rgb;
-            if (spec.nchannels >= 3) return {0, 1, 2};
-            if (spec.nchannels == 1) return {0, 0, 0};  // grey
+                if (auto xyz = named_triple(channels, {"X", "Y", "Z"}); !xyz.empty()) return xyz;
+            if (auto rgb = named_triple(channels, {"R", "G", "B"}); !rgb.empty()) return rgb;
+            if (count >= 3) return {0, 1, 2};
+            if (count == 1) return {0, 0, 0};  // grey
             return {};
         }
         case ChannelRole::Scalar:
         case ChannelRole::Depth: {
             const char* preferred = role == ChannelRole::Depth ? "Z" : "R";
             for (const char* name : {preferred, "Y"})
-                if (int c = named_single(spec, name); c >= 0) return {c};
+                if (int c = named_single(channels, name); c >= 0) return {c};
             return {0};
         }
     }
     return {};
 }
 
-int select_alpha_channel(const OIIO::ImageSpec& spec, int colour_channel) {
-    if (colour_channel >= 0 && colour_channel < spec.nchannels) {
-        const std::string_view prefix = channel_prefix(spec.channelnames[size_t(colour_channel)]);
-        for (int i = 0; i < spec.nchannels; ++i) {
-            const std::string& name = spec.channelnames[size_t(i)];
-            if (channel_prefix(name) == prefix && channel_suffix(name) == "A") return i;
-        }
-        return -1;
-    }
-    if (spec.alpha_channel >= 0 && spec.alpha_channel < spec.nchannels) return spec.alpha_channel;
-    return named_single(spec, "A");
+int select_alpha_channel(const std::vector<std::string>& channels, int colour_channel) {
+    if (colour_channel < 0 || colour_channel >= int(channels.size())) return -1;
+    const std::string_view prefix = channel_prefix(channels[size_t(colour_channel)]);
+    for (size_t i = 0; i < channels.size(); ++i)
+        if (channel_prefix(channels[i]) == prefix && channel_suffix(channels[i]) == "A")
+            return int(i);
+    return -1;
 }
 
-std::string channel_list(const OIIO::ImageSpec& spec) {
+std::string channel_list(const std::vector<std::string>& channels) {
     std::string s;
-    for (int i = 0; i < spec.nchannels; ++i) s += (i ? ", " : "") + spec.channelnames[size_t(i)];
+    for (size_t i = 0; i < channels.size(); ++i) s += (i ? ", " : "") + channels[i];
     return s.empty() ? "no channels" : s;
 }
 
-}  // namespace sspc::oiio
+}  // namespace sspc::exr

@@ -1,7 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include "sspc/oiio/exr_header_check.hpp"
-
-#include <OpenImageIO/imageio.h>
+#include "sspc/exr/exr_header_check.hpp"
 
 #include <array>
 #include <cstdint>
@@ -9,9 +7,9 @@
 #include <fstream>
 #include <utility>
 
-#include "sspc/oiio/image_size_limit.hpp"
+#include "sspc/exr/image_size_limit.hpp"
 
-namespace sspc::oiio {
+namespace sspc::exr {
 
 namespace {
 
@@ -133,7 +131,7 @@ bool read_part_header(std::ifstream& in, std::int64_t file_size, const std::stri
 std::string window_problem(const PartHeader& part, const std::string& filename,
                            std::int64_t max_pixels) {
     if (!part.has_window) return {};
-    OIIO::ImageSpec window;
+    DataWindow window;
     window.x = part.window[0];
     window.y = part.window[1];
     const std::int64_t width = std::int64_t(part.window[2]) - part.window[0] + 1;
@@ -176,4 +174,4 @@ std::string exr_header_problem(const std::string& filename, std::int64_t max_pix
     return {};
 }
 
-}  // namespace sspc::oiio
+}  // namespace sspc::exr

@@ -4,26 +4,26 @@
 // and allocating buffers for it would abort the process (std::bad_alloc) or get it killed.
 #pragma once
 
-#include <OpenImageIO/imageio.h>
-
 #include <cstdint>
 #include <string>
 #include <string_view>
 
-namespace sspc::oiio {
+#include "sspc/exr/data_window.hpp"
 
-/// The most pixels (width x height x depth of the data window) a file may hold unless the caller
+namespace sspc::exr {
+
+/// The most pixels (width x height of the data window) a file may hold unless the caller
 /// raises the limit (the sspc command: --max-pixels): 2^28, a 16384 x 16384 frame. The
 /// correction keeps dozens of floats per pixel, so frames this large already need far more
 /// memory than a workstation has.
 inline constexpr std::int64_t kDefaultMaxPixels = std::int64_t(1) << 28;
 
-/// Why the data window of `spec` (the header of `filename`) is too large to read, or "" when it
-/// is not: it holds more than `max_pixels` pixels, or reading it at `bytes_per_pixel` bytes per
-/// pixel would need more than this machine's physical memory. The message names the file and
-/// the window, e.g. "big.exr: the data window 65536x65536+0+0 holds 4294967296 pixels, more
-/// than the limit of 268435456 (--max-pixels)".
-std::string oversized_image(const OIIO::ImageSpec& spec, std::string_view filename,
+/// Why `window` (the data window of `filename`) is too large to read, or "" when it is not: it
+/// holds more than `max_pixels` pixels, or reading it at `bytes_per_pixel` bytes per pixel
+/// would need more than this machine's physical memory. The message names the file and the
+/// window, e.g. "big.exr: the data window 65536x65536+0+0 holds 4294967296 pixels, more than
+/// the limit of 268435456 (--max-pixels)".
+std::string oversized_image(const DataWindow& window, std::string_view filename,
                             std::int64_t max_pixels, std::uint64_t bytes_per_pixel);
 
-}  // namespace sspc::oiio
+}  // namespace sspc::exr
