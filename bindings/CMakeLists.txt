@@ -75,6 +75,10 @@ else:
 if(NOT install_dir_status EQUAL 0 OR default_install_dir STREQUAL "")
     set(default_install_dir "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages")
 endif()
+if(SKBUILD)
+    # pip (pyproject.toml): scikit-build-core installs into the wheel's site-packages root.
+    set(default_install_dir .)
+endif()
 set(SSPC_PYTHON_INSTALL_DIR "${default_install_dir}" CACHE STRING
     "Where cmake --install puts the sspc package (relative to the install prefix, or absolute)")
 install(TARGETS sspc_python LIBRARY DESTINATION ${SSPC_PYTHON_INSTALL_DIR}/sspc COMPONENT python)
@@ -82,3 +86,12 @@ list(TRANSFORM package_files PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/python/sspc/)
 install(FILES ${package_files} DESTINATION ${SSPC_PYTHON_INSTALL_DIR}/sspc COMPONENT python)
 message(STATUS "sspc Python module for ${Python3_EXECUTABLE} (${Python3_VERSION}); "
                "installs into <prefix>/${SSPC_PYTHON_INSTALL_DIR}")
+
+# The wheel (pyproject.toml installs the components python and wheel): the `sspc` command
+# inside the package, sspc/bin/sspc, where auditwheel's repair can point it at the libraries
+# it bundles (a script in the wheel's .data/scripts moves to <env>/bin on install, away from
+# them), and sspc/_command.py, which the console script `sspc` runs to start it.
+if(SKBUILD AND TARGET sspc_cli)
+    install(TARGETS sspc_cli RUNTIME DESTINATION sspc/bin COMPONENT wheel)
+    install(FILES python/sspc/_command.py DESTINATION sspc COMPONENT wheel)
+endif()

@@ -46,6 +46,9 @@ _modules = (properties, operators, ui)
 
 
 def register():
+    too_old = blender_version.extension_too_old()
+    if too_old:  # the wheel it bundles was never installed: nothing would work
+        raise RuntimeError(too_old)
     for m in _modules:
         m.register()
     # Make a module folder named in the preferences importable right away.

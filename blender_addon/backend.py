@@ -2,7 +2,9 @@
 """Finding and importing the `sspc` Python module.
 
 Search order: sys.path as Blender starts it (PYTHONPATH on Debian's Blender, or official
-builds started with --python-use-system-env; a module installed into Blender's Python), then
+builds started with --python-use-system-env; a module installed into Blender's Python; in
+the extension package, scripts/build_extension.py, the wheel it bundles, which Blender 4.2+
+installs into its extensions' site-packages, on sys.path: nothing to configure), then
 the folder in the environment variable SSPC_MODULE_PATH, then the folder named in the add-on
 preferences. A named folder may be the one that holds `sspc/` (e.g. build/python of a CMake
 build tree, or a site-packages directory) or the `sspc` package folder itself; it is inserted
@@ -81,7 +83,8 @@ def get():
             "The sspc Python module cannot be imported (%s). Build it (CMake target "
             "sspc_python) for the Python that Blender runs (%d.%d) and either install it "
             "(cmake --install) or name its folder (e.g. <build>/python) in the add-on "
-            "preferences, in SSPC_MODULE_PATH or in PYTHONPATH. Folders named: %s."
+            "preferences, in SSPC_MODULE_PATH or in PYTHONPATH; in Blender 4.2+, the "
+            "extension package (scripts/build_extension.py) bundles it. Folders named: %s."
             % (e, sys.version_info[0], sys.version_info[1], tried)) from e
     missing = [n for n in ("correct_files", "Cancelled", "presets") if not hasattr(sspc, n)]
     if missing:

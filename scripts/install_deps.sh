@@ -14,7 +14,7 @@ done
 packages=(
     build-essential cmake ninja-build pkg-config clang-format clang-tidy flake8
     libopenimageio-dev openimageio-tools python3-openimageio libopencolorio-dev libopenexr-dev
-    pybind11-dev python3-dev python3-numpy python3-pytest
+    libpng-dev pybind11-dev python3-dev python3-numpy python3-pytest python3-venv
     libhwy-dev libdnnl-dev libbenchmark-dev libgtest-dev
     # oneDNN's CMake package config requires OpenCL (its GPU runtime); libdnnl-dev only
     # recommends it, and recommends are not installed here.
@@ -46,19 +46,26 @@ fi
 # --blender-5 also makes .venv-blender5 (Blender 5.0, venv-blender5-requirements.txt) for the
 # opt-in tests in Blender 5.0 (ctest -L bpy5).
 cd "$(dirname "$0")/.."
-make_venv() {  # make_venv DIR REQUIREMENTS WHAT
+make_venv() {  # make_venv DIR REQUIREMENTS WHAT [VENV OPTIONS]
     if cmp -s "$2" "$1/sspc-requirements.txt"; then
         echo "install_deps: $1 up to date ($2)"
         return
     fi
     echo "install_deps: making $1 from $2 ($3)"
     rm -rf "$1"
-    /usr/bin/python3 -m venv --system-site-packages "$1"
+    /usr/bin/python3 -m venv "${@:4}" "$1"
     "$1/bin/python" -m pip install --quiet --disable-pip-version-check -r "$2"
     cp "$2" "$1/sspc-requirements.txt"
 }
-make_venv .venv scripts/venv-requirements.txt "official Blender 4.5 as bpy: ~370 MB"
+make_venv .venv scripts/venv-requirements.txt "official Blender 4.5 as bpy: ~370 MB" \
+    --system-site-packages
+# The packaging tests (tests/packaging): the tools that build and repair the wheel
+# (scikit-build-core, auditwheel, patchelf), and a Blender 4.5 that sees nothing but bpy and
+# numpy (no system site-packages), to install the extension package into.
+make_venv .venv-packaging scripts/packaging-requirements.txt "wheel build and repair tools"
+make_venv .venv-bpy-clean scripts/venv-bpy-clean-requirements.txt \
+    "a clean official Blender 4.5 as bpy: ~370 MB"
 if [ "$blender_5" = 1 ]; then
     make_venv .venv-blender5 scripts/venv-blender5-requirements.txt \
-        "official Blender 5.0 as bpy: ~380 MB"
+        "official Blender 5.0 as bpy: ~380 MB" --system-site-packages
 fi

@@ -42,7 +42,7 @@ add_subdirectory(extremes)
 
 # The OpenImageIO operator and the sspc command, and the end-to-end tests that read real
 # renders through it (only when oiio_plugin was built).
-if(TARGET sspc_cli)
+if(TARGET sspc_cli AND TARGET sspc_oiio)
     add_subdirectory(oiio_plugin)
     add_subdirectory(end_to_end)
 endif()
@@ -61,6 +61,12 @@ endif()
 find_program(SSPC_BLENDER_EXECUTABLE blender)
 if(TARGET sspc_python)
     add_subdirectory(blender)
+endif()
+
+# The pip route and the Blender extension package (ctest -L packaging): a wheel built by
+# pyproject.toml, repaired, installed into fresh environments, and the extension made from it.
+if(TARGET sspc_python)
+    add_subdirectory(packaging)
 endif()
 
 # The render-farm route on a one-node Slurm cluster on loopback (ctest -L farm): needs Debian's

@@ -51,6 +51,11 @@ NOT_RUN = {
     "cmake -S . -B build-asan": "the sanitizer build, minutes long; scripts/test.sh makes it",
     "cmake --build build-asan": "the sanitizer build and its tests; scripts/test.sh runs them",
     "scripts/fuzz.sh": "needs clang and runs for minutes; not part of CI",
+    "python3 -m venv ~/.venvs/sspc": "builds the engine for minutes: tests/packaging/"
+                                    "test_wheel.py runs it as written (HOME a scratch folder)",
+    "/usr/bin/python3 scripts/build_extension.py": "builds and repairs the wheel for minutes: "
+                                                   "ctest's packaging.build_extension runs it "
+                                                   "as written, for the packaging tests",
     "bash farm/submit.sh": "needs a Slurm cluster: tests/farm/test_slurm_graph.py submits such "
                            "a graph to one on loopback",
 }

@@ -21,19 +21,38 @@ metrics          relmse(), mse(), psnr(), smape() of the core
 Cancelled        raised when a progress callback returned False
 """
 
-from . import metrics
-from ._sspc import (
-    Cancelled,
-    Options,
-    __version__,
-    buffer_kinds,
-    correct,
-    correct_files,
-    option_table,
-    preset,
-    presets,
-    request_fields,
-)
+import os as _os
+import re as _re
+
+try:
+    from ._sspc import (
+        Cancelled,
+        Options,
+        __version__,
+        buffer_kinds,
+        correct,
+        correct_files,
+        option_table,
+        preset,
+        presets,
+        request_fields,
+    )
+except ImportError as _error:
+    # The loader's own message ("libX.so.1: cannot open shared object file") names neither
+    # the module that needed it nor the remedy.
+    _missing = _re.search(r"([^\s:/]+\.so[.\d]*): cannot open shared object", str(_error))
+    if _missing is None:
+        raise
+    _here = _os.path.dirname(_os.path.abspath(__file__))
+    _libs = _os.path.join(_os.path.dirname(_here), "sspc.libs")
+    if _os.path.isdir(_libs):  # a wheel: auditwheel bundled its libraries there
+        _remedy = ("it is missing from the wheel's bundled libraries in %s: reinstall the "
+                   "sspc wheel (pip install --force-reinstall WHEEL)" % _libs)
+    else:
+        _remedy = "install that library or rebuild the module (CMake target sspc_python)"
+    raise ImportError("sspc: the compiled module in %s cannot load the shared library %s; %s"
+                      % (_here, _missing.group(1), _remedy), name=__name__) from _error
+from . import metrics  # noqa: E402 (after the module: metrics imports from it)
 
 __all__ = [
     "Cancelled",
