@@ -27,6 +27,20 @@ double measure(MetricFn metric, py::handle x, py::handle ref) {
     return metric(a.view(), b.view());
 }
 
+// temporal_relmse() on four arrays of one size.
+double measure_temporal(py::handle x, py::handle x_prev, py::handle ref, py::handle ref_prev) {
+    const InputImage a(x, "x", ImageKind::Metric), ap(x_prev, "x_prev", ImageKind::Metric),
+        b(ref, "ref", ImageKind::Metric), bp(ref_prev, "ref_prev", ImageKind::Metric);
+    for (const auto& [image, name] : {std::pair{&ap, "x_prev"}, {&b, "ref"}, {&bp, "ref_prev"}})
+        if (image->width() != a.width() || image->height() != a.height())
+            throw py::value_error("x is " + std::to_string(a.width()) + "x" +
+                                  std::to_string(a.height()) + " but " + name + " is " +
+                                  std::to_string(image->width()) + "x" +
+                                  std::to_string(image->height()));
+    py::gil_scoped_release release;
+    return sspc::temporal_relmse(a.view(), ap.view(), b.view(), bp.view());
+}
+
 void add(py::module_& m, const char* name, MetricFn metric, const char* doc) {
     m.def(
         name, [metric](py::handle x, py::handle ref) { return measure(metric, x, ref); },
@@ -53,6 +67,12 @@ void register_metrics(py::module_& parent) {
     add(m, "smape", &sspc::smape,
         "smape(x, ref) -> float\n\nSymmetric mean absolute percentage error: mean of |x - ref| / "
         "(|x| + |ref| + 1e-2).");
+    m.def("temporal_relmse", &measure_temporal, py::arg("x"), py::arg("x_prev"), py::arg("ref"),
+          py::arg("ref_prev"),
+          "temporal_relmse(x, x_prev, ref, ref_prev) -> float\n\nTemporal relMSE of an "
+          "animation's frame x after x_prev: relmse(x - x_prev, ref - ref_prev), the\n"
+          "frame-to-frame differences pixel by pixel (flicker counts; motion the reference "
+          "has does not).");
 }
 
 }  // namespace sspc::python

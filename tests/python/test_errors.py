@@ -112,6 +112,8 @@ def test_metrics_errors(frame):
         sspc.metrics.psnr(x, x[..., :2])
     with pytest.raises(TypeError, match=r"x is required \(got None\)"):
         sspc.metrics.mse(None, x)
+    with pytest.raises(ValueError, match="x is 32x32 but ref_prev is 16x32"):
+        sspc.metrics.temporal_relmse(x, x, x, x[:, :16])
 
 
 def test_the_same_noisy_image_twice_is_refused_unless_allowed(frame):

@@ -87,6 +87,14 @@ def test_metrics_match_their_definitions():
     assert sspc.metrics.mse(rgba, ref) == sspc.metrics.mse(x, ref)
     assert sspc.metrics.mse(x[::-1], ref[::-1]) == pytest.approx(mse, rel=1e-5)
     assert sspc.metrics.relmse(ref, ref) == 0.0
+    # Temporal relMSE: relMSE of the frame-to-frame changes of the image and the reference.
+    ref_prev = rng.random((8, 9, 3), dtype=np.float32)
+    x_prev = ref_prev + rng.normal(0, 0.1, ref.shape).astype(np.float32)
+    change, ref_change = x64 - x_prev.astype(np.float64), ref64 - ref_prev.astype(np.float64)
+    temporal = np.mean((change - ref_change) ** 2 /
+                       (ref_change.mean(axis=2, keepdims=True) ** 2 + 1e-2))
+    measured = sspc.metrics.temporal_relmse(x, x_prev, ref, ref_prev)
+    assert measured == pytest.approx(temporal, rel=1e-5)
 
 
 def test_the_package_exports_its_api():

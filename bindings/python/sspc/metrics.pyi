@@ -13,4 +13,9 @@ def psnr(x: npt.ArrayLike, ref: npt.ArrayLike) -> float:
 def smape(x: npt.ArrayLike, ref: npt.ArrayLike) -> float:
     """Symmetric MAPE: mean of |x - ref| / (|x| + |ref| + 1e-2)."""
 
-__all__ = ["relmse", "mse", "psnr", "smape"]
+def temporal_relmse(
+    x: npt.ArrayLike, x_prev: npt.ArrayLike, ref: npt.ArrayLike, ref_prev: npt.ArrayLike
+) -> float:
+    """Temporal relMSE: relmse(x - x_prev, ref - ref_prev), the frame-to-frame differences."""
+
+__all__ = ["relmse", "mse", "psnr", "smape", "temporal_relmse"]

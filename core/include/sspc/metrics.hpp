@@ -19,4 +19,11 @@ double psnr(const ImageView& x, const ImageView& ref);
 /// Symmetric mean absolute percentage error: mean of |x - ref| / (|x| + |ref| + 1e-2).
 double smape(const ImageView& x, const ImageView& ref);
 
+/// Temporal relMSE, how far an animation's change from frame to frame is from the reference's
+/// (flicker counts, motion the reference has does not): relmse(x - x_prev, ref - ref_prev),
+/// the frame-to-frame differences taken pixel by pixel (no motion compensation). Returns NaN
+/// if the four sizes differ or are empty.
+double temporal_relmse(const ImageView& x, const ImageView& x_prev, const ImageView& ref,
+                       const ImageView& ref_prev);
+
 }  // namespace sspc
