@@ -104,14 +104,8 @@ def main():
                     "description": __doc__.split("\n")[0],
                     "blender_version": bpy.app.version_string, "resolution": [args.size] * 2,
                     "frames": [args.frames[0], args.frames[-1]], "budgets": args.budgets,
-                    "ref_spp": args.ref_spp, "noisy": "ViewLayer.Noisy Image",
-                    "vector": "ViewLayer.Vector",
-                    "denoisers": {
-                        "oidn": {"pass": "ViewLayer.Combined",
-                                 "what": "Cycles' OpenImageDenoise, albedo + normal, Accurate"},
-                        "bilateral": {"pass": "Composite.Combined",
-                                      "what": "Bilateral Blur of the noisy image, albedo as "
-                                              "determinator"}},
+                    "ref_spp": args.ref_spp, "noisy": vs.NOISY_PASS,
+                    "vector": "ViewLayer.Vector", "denoisers": vs.DENOISERS,
                     "render_seconds": times}
         with open(path + ".tmp", "w") as f:  # after every frame: progress survives a stop
             json.dump(manifest, f, indent=1)

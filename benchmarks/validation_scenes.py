@@ -301,6 +301,16 @@ def setup(size):
     tree.links.new(blur.outputs["Image"], composite.inputs["Image"])
 
 
+# What setup() and render() write, as the manifests say it: the noisy pass and the passes of
+# the two denoisers (benchmarks/trade.py makes one case per denoiser).
+NOISY_PASS = "ViewLayer.Noisy Image"
+DENOISERS = {
+    "oidn": {"pass": "ViewLayer.Combined",
+             "what": "Cycles' OpenImageDenoise, albedo + normal, Accurate"},
+    "bilateral": {"pass": "Composite.Combined",
+                  "what": "Bilateral Blur of the noisy image, albedo as determinator"}}
+
+
 def render(path, samples, seed, denoise):
     c = bpy.context.scene.cycles
     c.samples, c.seed = samples, seed
@@ -349,14 +359,7 @@ def main():
         manifest = {"scene": name, "split": "validation", "description": what,
                     "blender_version": bpy.app.version_string, "resolution": [args.size] * 2,
                     "budgets": args.budgets, "ref_spp": args.ref_spp,
-                    "noisy": "ViewLayer.Noisy Image",
-                    "denoisers": {
-                        "oidn": {"pass": "ViewLayer.Combined",
-                                 "what": "Cycles' OpenImageDenoise, albedo + normal, Accurate"},
-                        "bilateral": {"pass": "Composite.Combined",
-                                      "what": "Bilateral Blur of the noisy image, albedo as "
-                                              "determinator"}},
-                    "render_seconds": times}
+                    "noisy": NOISY_PASS, "denoisers": DENOISERS, "render_seconds": times}
         with open(path + ".tmp", "w") as f:
             json.dump(manifest, f, indent=1)
         os.replace(path + ".tmp", path)
