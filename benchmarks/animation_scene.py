@@ -17,7 +17,6 @@ Files already there are not rendered again, so an interrupted run resumes.
 """
 
 import argparse
-import json
 import math
 import os
 import sys
@@ -84,10 +83,7 @@ def main():
     vs.setup(args.size)
     build(args.frames)
     path = os.path.join(folder, "manifest.json")
-    times = {}
-    if os.path.isfile(path):  # a resumed run keeps the times of the files rendered before
-        with open(path) as f:
-            times = json.load(f).get("render_seconds", {})
+    times = vs.rendered_seconds(path)
     for frame in args.frames:
         bpy.context.scene.frame_set(frame)
         jobs = [("anim_f%04d_ref.exr" % frame, args.ref_spp, 1000 + frame, False)]
@@ -107,9 +103,7 @@ def main():
                     "ref_spp": args.ref_spp, "noisy": vs.NOISY_PASS,
                     "vector": "ViewLayer.Vector", "denoisers": vs.DENOISERS,
                     "render_seconds": times}
-        with open(path + ".tmp", "w") as f:  # after every frame: progress survives a stop
-            json.dump(manifest, f, indent=1)
-        os.replace(path + ".tmp", path)
+        vs.write_manifest(path, manifest)  # after every frame: progress survives a stop
 
 
 if __name__ == "__main__":

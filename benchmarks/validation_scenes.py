@@ -311,6 +311,22 @@ DENOISERS = {
                   "what": "Bilateral Blur of the noisy image, albedo as determinator"}}
 
 
+def rendered_seconds(path):
+    """The render times manifest.json `path` kept from an earlier run ({} without one): a
+    resumed run keeps the times of the files rendered before."""
+    if not os.path.isfile(path):
+        return {}
+    with open(path) as f:
+        return json.load(f).get("render_seconds", {})
+
+
+def write_manifest(path, manifest):
+    """Writes manifest.json `path` whole or not at all."""
+    with open(path + ".tmp", "w") as f:
+        json.dump(manifest, f, indent=1)
+    os.replace(path + ".tmp", path)
+
+
 def render(path, samples, seed, denoise):
     c = bpy.context.scene.cycles
     c.samples, c.seed = samples, seed
@@ -353,16 +369,12 @@ def main():
                       flush=True)
         # benchmarks/trade.py reads "split", "noisy" and "denoisers" (one case per denoiser).
         path = os.path.join(folder, "manifest.json")
-        if os.path.isfile(path):  # a resumed run keeps the times of the files rendered before
-            with open(path) as f:
-                times = dict(json.load(f).get("render_seconds", {}), **times)
+        times = dict(rendered_seconds(path), **times)
         manifest = {"scene": name, "split": "validation", "description": what,
                     "blender_version": bpy.app.version_string, "resolution": [args.size] * 2,
                     "budgets": args.budgets, "ref_spp": args.ref_spp,
                     "noisy": NOISY_PASS, "denoisers": DENOISERS, "render_seconds": times}
-        with open(path + ".tmp", "w") as f:
-            json.dump(manifest, f, indent=1)
-        os.replace(path + ".tmp", path)
+        write_manifest(path, manifest)
 
 
 if __name__ == "__main__":

@@ -8,11 +8,6 @@ ImageView FloatPlanes::view() const {
     return ImageView::planar(data.data(), width, height, channels);
 }
 
-MutableImageView FloatPlanes::mutable_view() {
-    if (data.empty()) return {};
-    return MutableImageView::planar(data.data(), width, height, channels);
-}
-
 FloatPlanes FloatPlanes::zeros(int width, int height, int channels) {
     FloatPlanes p;
     p.width = width;

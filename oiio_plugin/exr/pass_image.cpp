@@ -11,6 +11,7 @@
 #include <new>
 
 #include "sspc/exr/blender_passes.hpp"
+#include "sspc/exr/file_parts.hpp"
 
 namespace sspc::exr {
 
@@ -24,24 +25,10 @@ std::string out_of_memory(const DataWindow& window) {
            std::to_string(window.height) + " pixels";
 }
 
-}  // namespace
-
-FloatPlanes PassImage::select(const std::vector<int>& channels) const {
-    FloatPlanes p = FloatPlanes::zeros(window.width, window.height, int(channels.size()));
-    const size_t n = window.pixels();
-    for (size_t i = 0; i < channels.size(); ++i)
-        std::memcpy(p.data.data() + i * n, plane(channels[i]), n * sizeof(float));
-    return p;
-}
-
-PassImage PassImage::zeros(const DataWindow& window, std::vector<std::string> names) {
-    PassImage image;
-    image.window = window;
-    image.planes = FloatPlanes::zeros(window.width, window.height, int(names.size()));
-    image.channel_names = std::move(names);
-    return image;
-}
-
+// Reads channels `channels` (indices into `file`, the headers of `filename`) of `filename` as
+// float into `out` (its channel names: `names`), `keep_going` asked between blocks of
+// scanlines. Returns false with `error` ("cancelled" when stopped, else the reason, without
+// the file's name).
 bool read_float_channels(const std::string& filename, const FileParts& file,
                          const std::vector<int>& channels, std::vector<std::string> names,
                          PassImage& out, std::string& error,
@@ -80,6 +67,24 @@ bool read_float_channels(const std::string& filename, const FileParts& file,
         error = e.what();
     }
     return false;
+}
+
+}  // namespace
+
+FloatPlanes PassImage::select(const std::vector<int>& channels) const {
+    FloatPlanes p = FloatPlanes::zeros(window.width, window.height, int(channels.size()));
+    const size_t n = window.pixels();
+    for (size_t i = 0; i < channels.size(); ++i)
+        std::memcpy(p.data.data() + i * n, plane(channels[i]), n * sizeof(float));
+    return p;
+}
+
+PassImage PassImage::zeros(const DataWindow& window, std::vector<std::string> names) {
+    PassImage image;
+    image.window = window;
+    image.planes = FloatPlanes::zeros(window.width, window.height, int(names.size()));
+    image.channel_names = std::move(names);
+    return image;
 }
 
 bool load_pass(const std::string& filename, std::string_view full_pass, std::int64_t max_pixels,
@@ -124,7 +129,7 @@ bool load_image(const std::string& filename, std::int64_t max_pixels, PassImage&
         return false;
     std::vector<int> all(file.channel_names.size());
     for (size_t c = 0; c < all.size(); ++c) all[c] = int(c);
-    if (!read_float_channels(filename, file, all, file.channel_names, out, error)) {
+    if (!read_float_channels(filename, file, all, file.channel_names, out, error, {})) {
         error = filename + ": cannot read: " + error;
         return false;
     }

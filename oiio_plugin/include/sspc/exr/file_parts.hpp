@@ -28,8 +28,6 @@ struct FileParts {
     std::vector<int> part_of;            ///< the part holding each
     /// Each part's own header (its channels, its name, its attributes), in file order.
     std::vector<Imf::Header> parts;
-
-    bool multi_part() const { return parts.size() > 1; }
 };
 
 /// Reads the headers of every part of the OpenEXR file `filename` into `out`. Returns false

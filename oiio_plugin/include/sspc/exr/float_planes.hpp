@@ -17,8 +17,6 @@ struct FloatPlanes {
 
     /// A view of the planes for the sspc core; an absent view when empty.
     ImageView view() const;
-    /// A writable view of the planes.
-    MutableImageView mutable_view();
     /// Allocates width x height x channels zeros.
     static FloatPlanes zeros(int width, int height, int channels);
 };

@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "sspc/exr/data_window.hpp"
-#include "sspc/exr/file_parts.hpp"
 #include "sspc/exr/float_planes.hpp"
 #include "sspc/exr/image_size_limit.hpp"
 
@@ -45,14 +44,5 @@ bool load_pass(const std::string& filename, std::string_view full_pass, std::int
 /// file.
 bool load_image(const std::string& filename, std::int64_t max_pixels, PassImage& out,
                 std::string& error);
-
-/// Reads channels `channels` (indices into `file`, the headers of `filename`) of `filename` as
-/// float into `out` (its channel names: `names`), `keep_going` asked between blocks of
-/// scanlines. Returns false with `error` ("cancelled" when stopped, else the reason, without
-/// the file's name).
-bool read_float_channels(const std::string& filename, const FileParts& file,
-                         const std::vector<int>& channels, std::vector<std::string> names,
-                         PassImage& out, std::string& error,
-                         const std::function<bool()>& keep_going = {});
 
 }  // namespace sspc::exr
