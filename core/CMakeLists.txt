@@ -8,6 +8,7 @@ add_library(sspc_core
     src/half_frame.cpp
     src/metrics.cpp
     src/model_selection.cpp
+    src/model_state.cpp
     src/model_training.cpp
     src/option_table.cpp
     src/options.cpp

@@ -18,6 +18,15 @@ class Adam {
     /// Applies one step with step count `t` (1-based) to `params` from `grad`.
     void step(float* params, const float* grad, float learning_rate, int t);
 
+    /// The first and second moments (a warm start carries them to the next frame).
+    const std::vector<float>& first_moment() const { return m_; }
+    const std::vector<float>& second_moment() const { return v_; }
+    /// Replaces both moments from `m` and `v` (size() values each).
+    void set_moments(const float* m, const float* v) {
+        m_.assign(m, m + m_.size());
+        v_.assign(v, v + v_.size());
+    }
+
   private:
     std::vector<float> m_, v_;
 };

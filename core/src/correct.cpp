@@ -11,6 +11,7 @@
 #include <new>
 #include <numeric>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -181,7 +182,11 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
     if (!run_progress.begin("training")) return Status::cancelled();
 
     TrainedModel trained;
-    if (options.auto_select) {
+    if (in.warm_start) {
+        if (!train_model(trained, frame, model_of(*in.warm_start), options, timer, run_progress,
+                         in.warm_start))
+            return Status::cancelled();
+    } else if (options.auto_select) {
         if (!select_model(trained, report.candidates, report.selection, frame, given, options,
                           start, timer, run_progress))
             return Status::cancelled();
@@ -201,6 +206,8 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
     report.network_parameters = trained.network_parameters;
     report.network_inputs = trained.network_inputs;
     report.network_outputs = trained.network_outputs;
+    report.warm_start_frames = in.warm_start ? in.warm_start->frames : 0;
+    if (extra.model_state) *extra.model_state = std::move(trained.state);
     if (options.auto_select) {  // what the chosen model was trained with
         report.options.window = trained.model.window;
         report.options.hidden_layers = trained.model.hidden_layers;
@@ -312,11 +319,61 @@ Status check_extra(const ExtraOutputs& extra, const ImageView& ref) {
     return Status::ok();
 }
 
-Status correct(const MutableImageView& dst, const Inputs& inputs, const Options& options,
+// The options a warm-started frame trains with: the state's model, one network in sample
+// (held out, the state would have to be two networks), warm_start_epochs epochs, no warm-up
+// step. For `auto` the state's model replaces the search (the model is kept across the
+// sequence); any other preset's own model must be the state's.
+Status warm_start_options(const Inputs& in, const Options& options, Options& out) {
+    const ModelState& s = *in.warm_start;
+    if (s.empty()) return Status::invalid("warm_start is an empty model state (nothing trained)");
+    if (s.setting != options.setting)
+        return Status::invalid(std::string("warm_start is a network of setting ") +
+                               setting_name(s.setting) + " but option setting is " +
+                               setting_name(options.setting));
+    const Model state_model = model_of(s);
+    for (auto [on, kind] :
+         {std::pair{s.albedo, BufferKind::Albedo}, std::pair{s.normal, BufferKind::Normal},
+          std::pair{s.visibility, BufferKind::Visibility}, std::pair{s.depth, BufferKind::Depth}})
+        if (on && !in.view(Half::A, kind).present())
+            return Status::invalid("warm_start's network reads " +
+                                   std::string(buffer_kind_name(kind)) + " but this frame has no " +
+                                   buffer_name(Half::A, kind) + "/" + buffer_name(Half::B, kind));
+    if (!options.auto_select) {
+        Model own;
+        own.window = options.window, own.hidden_layers = options.hidden_layers;
+        own.hidden_width = options.hidden_width;
+        auto given = [&](BufferKind k) {
+            return uses(options, k) && in.view(Half::A, k).present();
+        };
+        own.features.albedo = given(BufferKind::Albedo);
+        own.features.normal = given(BufferKind::Normal);
+        own.features.visibility = given(BufferKind::Visibility);
+        own.features.depth = given(BufferKind::Depth);
+        if (own.describe() != state_model.describe())
+            return Status::invalid("warm_start is a network of " + state_model.describe() +
+                                   " but these options and inputs make " + own.describe() +
+                                   ": start from a state of the same model, or from scratch");
+    }
+    out = options;
+    out.window = s.window, out.hidden_layers = s.hidden_layers, out.hidden_width = s.hidden_width;
+    out.use_albedo = s.albedo, out.use_normal = s.normal, out.use_visibility = s.visibility;
+    out.use_depth = s.depth;
+    if (options.held_out) out.patch_stride = options.patch_size;  // the grid it trained on
+    out.held_out = false, out.early_stopping_patience = 0;
+    out.auto_select = false, out.refit = false;
+    out.epochs = options.warm_start_epochs;
+    out.warmup_step = false;
+    return Status::ok();
+}
+
+Status correct(const MutableImageView& dst, const Inputs& inputs, const Options& requested,
                Report* report, const ProgressFn& progress, const ExtraOutputs& extra) {
-    if (std::string problem = validate(options); !problem.empty())
+    if (std::string problem = validate(requested); !problem.empty())
         return Status::invalid("option " + problem);
     if (Status s = check_inputs(dst, inputs); !s) return s;
+    Options options = requested;
+    if (inputs.warm_start)
+        if (Status s = warm_start_options(inputs, requested, options); !s) return s;
     const ImageView& noisy_a = inputs.view(Half::A, BufferKind::Noisy);
     if (Status s = check_extra(extra, noisy_a); !s) return s;
     Report local;
@@ -338,6 +395,8 @@ Status correct(const MutableImageView& dst, const Inputs& inputs, const Options&
         r.threads = omp_get_max_threads();
         r.simd_target = combination_simd_target();
         return run(dst, inputs, options, r, progress, extra);
+    } catch (const std::invalid_argument& e) {  // a warm start's weights of another shape
+        return Status::invalid(e.what());
     } catch (const std::bad_alloc&) {
         return {Status::Code::Internal,
                 "out of memory for a " + size_text(noisy_a) + " frame with these options"};

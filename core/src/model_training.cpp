@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
+#include <string>
 
 #include "error_estimate.hpp"
 #include "parameter_network.hpp"
@@ -17,6 +19,14 @@ std::string Model::describe() const {
     for (const std::string& n : features.names()) f += (f.empty() ? "" : "+") + n;
     return "window " + std::to_string(window) + ", " + std::to_string(hidden_layers) + "x" +
            std::to_string(hidden_width) + " network, " + (f.empty() ? "no features" : f);
+}
+
+Model model_of(const ModelState& s) {
+    Model m;
+    m.window = s.window, m.hidden_layers = s.hidden_layers, m.hidden_width = s.hidden_width;
+    m.features.albedo = s.albedo, m.features.normal = s.normal;
+    m.features.visibility = s.visibility, m.features.depth = s.depth;
+    return m;
 }
 
 std::vector<Plane> network_planes(const Features& f) {
@@ -194,6 +204,35 @@ bool combine_frame(float* out, const HalfFrame& half, const ParamLayout& layout,
     return true;
 }
 
+// The network's weights and Adam's state with the model they belong to.
+ModelState snapshot(const ParameterNetwork& network, const Model& model, Setting setting,
+                    int frames) {
+    ModelState s;
+    s.setting = setting;
+    s.window = model.window, s.hidden_layers = model.hidden_layers;
+    s.hidden_width = model.hidden_width;
+    s.albedo = model.features.albedo, s.normal = model.features.normal;
+    s.visibility = model.features.visibility, s.depth = model.features.depth;
+    s.network_inputs = network.inputs(), s.network_outputs = network.outputs();
+    s.parameters = network.parameters();
+    ParameterNetwork::OptimiserState adam = network.optimiser_state();
+    s.adam_m = std::move(adam.m), s.adam_v = std::move(adam.v);
+    s.adam_steps = adam.steps;
+    s.frames = frames;
+    return s;
+}
+
+// Starts `network` from a warm start's state, which must be of its shape.
+void resume(ParameterNetwork& network, const ModelState& s) {
+    if (s.network_inputs != network.inputs() || s.network_outputs != network.outputs())
+        throw std::invalid_argument(
+            "warm_start: the state's network has " + std::to_string(s.network_inputs) +
+            " inputs and " + std::to_string(s.network_outputs) + " outputs, this model's " +
+            std::to_string(network.inputs()) + " and " + std::to_string(network.outputs()));
+    network.set_parameters(s.parameters);  // these throw on a size mismatch
+    network.set_optimiser_state({s.adam_m, s.adam_v, s.adam_steps});
+}
+
 bool held_out_possible(const Options& o, int width, int height) {
     if (!o.held_out) return false;
     const Folds folds(width, height, o.patch_size);
@@ -229,7 +268,7 @@ double estimate_over(const std::vector<float>& corrected_a, const std::vector<fl
 }
 
 void start_model(TrainedModel& result, const Frame& frame, const Model& model,
-                 const Options& options) {
+                 const Options& options, const ModelState* warm_start) {
     const size_t pixels = size_t(frame.width) * frame.height;
     result = TrainedModel{};
     result.model = model;
@@ -237,6 +276,7 @@ void start_model(TrainedModel& result, const Frame& frame, const Model& model,
     result.corrected_a.assign(3 * pixels, 0.0f);
     result.corrected_b.assign(3 * pixels, 0.0f);
     result.predicted.assign(pixels, 0);
+    result.warm_start = warm_start;
 }
 
 bool train_network(TrainedModel& result, const Frame& frame, const Options& options,
@@ -259,6 +299,9 @@ bool train_network(TrainedModel& result, const Frame& frame, const Options& opti
     const std::uint64_t seed = options.seed + 0x9E3779B97F4A7C15ull * std::uint64_t(k);
     ParameterNetwork network(int(planes.size()), layout.count, model.hidden_layers,
                              model.hidden_width, seed);
+    const ModelState* warm = k == 0 ? result.warm_start : nullptr;
+    if (warm) resume(network, *warm);
+    const int frames = warm ? warm->frames + 1 : 1;
     result.network_parameters = network.parameter_count();
     result.network_inputs = network.inputs();
     result.network_outputs = network.outputs();
@@ -311,6 +354,7 @@ bool train_network(TrainedModel& result, const Frame& frame, const Options& opti
         if (e < best) {
             best = e, since_best = 0;
             best_epoch = epoch;
+            if (k == 0) result.state = snapshot(network, model, options.setting, frames);
             for (int c = 0; c < 3; ++c)
                 for (size_t i = 0; i < pixels; ++i)
                     if (scored[i]) {
@@ -355,6 +399,7 @@ bool train_network(TrainedModel& result, const Frame& frame, const Options& opti
     result.best_epochs.push_back(held_out ? best_epoch : result.epochs_run);
 
     if (!held_out) {  // the one network corrects the whole frame
+        result.state = snapshot(network, model, options.setting, frames);
         params = infer_parameters(network, frame, planes, timer, progress);
         if (!params || !progress.unit_done("inference")) return false;
         if (!combine_frame(result.corrected_a.data(), frame.a, layout, model.window, params,
@@ -388,8 +433,9 @@ bool train_network(TrainedModel& result, const Frame& frame, const Options& opti
 }
 
 bool train_model(TrainedModel& result, const Frame& frame, const Model& model,
-                 const Options& options, StageTimer& timer, RunProgress& progress) {
-    start_model(result, frame, model, options);
+                 const Options& options, StageTimer& timer, RunProgress& progress,
+                 const ModelState* warm_start) {
+    start_model(result, frame, model, options, warm_start);
     while (result.networks_trained < result.networks())
         if (!train_network(result, frame, options, timer, progress)) return false;
     return true;

@@ -9,6 +9,7 @@
 #include "combination.hpp"
 #include "half_frame.hpp"
 #include "run_progress.hpp"
+#include "sspc/model_state.hpp"
 #include "sspc/options.hpp"
 #include "stage_timer.hpp"
 
@@ -55,7 +56,15 @@ struct TrainedModel {
     int networks_trained = 0;
     std::vector<std::vector<double>> network_losses;  ///< per trained network, per epoch
     std::vector<unsigned char> predicted;             ///< per pixel: a trained network predicted it
+    /// Where the first network starts (nullptr: a fresh initialisation and the warm-up step).
+    const ModelState* warm_start = nullptr;
+    /// The network that corrects the frame, for the next frame's warm start: the one network,
+    /// or held out the first at its best epoch.
+    ModelState state;
 };
+
+/// The model a warm start's state is of.
+Model model_of(const ModelState& state);
 
 /// The network's input planes for a feature set, in METHOD.md's order
 /// concat[y, albedo, visibility, normal, z], then depth.
@@ -72,9 +81,10 @@ int network_units(const Options& options, int width, int height);
 double estimate_over(const std::vector<float>& corrected_a, const std::vector<float>& corrected_b,
                      const Frame& frame, const std::vector<unsigned char>& mask);
 
-/// Resets `result` to `model`, untrained: nothing predicted, every output pixel zero.
+/// Resets `result` to `model`, untrained: nothing predicted, every output pixel zero. With
+/// `warm_start`, the first network starts from that state (of the same model).
 void start_model(TrainedModel& result, const Frame& frame, const Model& model,
-                 const Options& options);
+                 const Options& options, const ModelState* warm_start = nullptr);
 
 /// Trains the next untrained network of `result` as `options` say (early stopping when held
 /// out), writes its output into the pixels it predicts (held out: the other fold's; else
@@ -86,6 +96,7 @@ bool train_network(TrainedModel& result, const Frame& frame, const Options& opti
 /// start_model() and train_network() for every network: `model` trained on `frame` and
 /// applied to both halves. Returns false when the run was cancelled.
 bool train_model(TrainedModel& result, const Frame& frame, const Model& model,
-                 const Options& options, StageTimer& timer, RunProgress& progress);
+                 const Options& options, StageTimer& timer, RunProgress& progress,
+                 const ModelState* warm_start = nullptr);
 
 }  // namespace sspc

@@ -84,6 +84,8 @@ const std::vector<Row>& rows() {
         row("allow_dependent_halves", &Options::allow_dependent_halves, 0, 0,
             "correct even when the two halves are the same image (for experiments: the "
             "result and the estimates are then meaningless)"),
+        row("warm_start_epochs", &Options::warm_start_epochs, 0, kNoMax,
+            "epochs of a frame that starts from the previous frame's network (animation)"),
     };
     return kRows;
 }

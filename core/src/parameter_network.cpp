@@ -7,6 +7,7 @@
 #include <omp.h>
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <oneapi/dnnl/dnnl.hpp>
 #include <random>
@@ -185,6 +186,34 @@ void ParameterNetwork::set_parameters(const std::vector<float>& values) {
         it += std::ptrdiff_t(l.bias.size());
     }
     ++impl_->version;
+}
+
+ParameterNetwork::OptimiserState ParameterNetwork::optimiser_state() const {
+    OptimiserState s;
+    for (const Layer& l : impl_->layers)
+        for (const Adam* a : {&l.adam_weights, &l.adam_bias}) {
+            s.m.insert(s.m.end(), a->first_moment().begin(), a->first_moment().end());
+            s.v.insert(s.v.end(), a->second_moment().begin(), a->second_moment().end());
+        }
+    s.steps = impl_->adam_t;
+    return s;
+}
+
+void ParameterNetwork::set_optimiser_state(const OptimiserState& state) {
+    size_t total = 0;
+    for (const Layer& l : impl_->layers) total += l.weights.size() + l.bias.size();
+    if (state.m.size() != total || state.v.size() != total || state.steps < 0 ||
+        state.steps > std::numeric_limits<int>::max())
+        throw std::invalid_argument("parameter network: set_optimiser_state got " +
+                                    std::to_string(state.m.size()) + " values, needs " +
+                                    std::to_string(total));
+    size_t at = 0;
+    for (Layer& l : impl_->layers)
+        for (Adam* a : {&l.adam_weights, &l.adam_bias}) {
+            a->set_moments(state.m.data() + at, state.v.data() + at);
+            at += a->first_moment().size();
+        }
+    impl_->adam_t = int(state.steps);
 }
 
 // oneDNN has only a reference weight gradient for a plain NCHW input with few channels

@@ -58,6 +58,15 @@ class ParameterNetwork {
     /// Replaces every parameter (the layout of parameters()); throws on a size mismatch.
     void set_parameters(const std::vector<float>& values);
 
+    /// Adam's state: both moments in the layout of parameters() and the step count.
+    struct OptimiserState {
+        std::vector<float> m, v;
+        long long steps = 0;
+    };
+    OptimiserState optimiser_state() const;
+    /// Replaces Adam's state (the layout of optimiser_state()); throws on a size mismatch.
+    void set_optimiser_state(const OptimiserState& state);
+
   private:
     struct Impl;
     std::unique_ptr<Impl> impl_;

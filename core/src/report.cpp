@@ -58,6 +58,7 @@ Record Report::to_record() const {
                                .set("denoised", safety_net_denoised)
                                .set("denoised_share", safety_net_denoised_share)
                                .set("whole_frame_denoised", safety_net_whole_frame))
+        .set("warm_start_frames", warm_start_frames)
         .set("selection", selection)
         .set("candidates", candidate_list);
 }

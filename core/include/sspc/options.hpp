@@ -77,6 +77,9 @@ struct Options {
     /// method's premise is their independence, so the result and the estimates are then
     /// meaningless. For experiments.
     bool allow_dependent_halves = false;
+    /// Epochs a frame trains when it starts from the previous frame's network
+    /// (Inputs::warm_start), without the warm-up step; the model is then that network's.
+    int warm_start_epochs = 5;
     std::string preset = "paper";  ///< the preset these options started from (for reports)
 };
 

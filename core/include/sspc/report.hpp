@@ -78,6 +78,9 @@ struct Report {
     int safety_net_tiles = 0, safety_net_corrected = 0, safety_net_denoised = 0;
     double safety_net_denoised_share = 0.0;
     bool safety_net_whole_frame = false;
+    /// Frames the network had been trained on before this one (Inputs::warm_start); 0: it
+    /// was trained from scratch.
+    int warm_start_frames = 0;
 
     /// The report as a record (stable keys; the CLI's JSON, Python's dict and Blender's
     /// summary are made from it).

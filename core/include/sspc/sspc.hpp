@@ -19,6 +19,7 @@
 #include "sspc/buffer_kind.hpp"
 #include "sspc/image_view.hpp"
 #include "sspc/metrics.hpp"
+#include "sspc/model_state.hpp"
 #include "sspc/options.hpp"
 #include "sspc/report.hpp"
 
@@ -35,6 +36,12 @@ const char* version();
 /// term, slope and network inputs), as is one its Options::use_* switch leaves out.
 struct Inputs {
     std::array<std::array<ImageView, kBufferKinds>, 2> views;  ///< [half][kind]
+    /// Optional: the network the previous frame of an animation trained (its
+    /// ExtraOutputs::model_state). This frame then trains that network further, for
+    /// Options::warm_start_epochs epochs in sample, instead of a new one: its model (setting,
+    /// window, network size, features) is the state's, which must match the options' (for
+    /// `auto`, whose search it replaces, the setting only) and the buffers given.
+    const ModelState* warm_start = nullptr;
 
     ImageView& view(Half half, BufferKind kind) { return views[size_t(half)][size_t(kind)]; }
     const ImageView& view(Half half, BufferKind kind) const {
@@ -69,6 +76,9 @@ struct ExtraOutputs {
     /// are estimates of these halves' relMSE. RGB, >= 3 channels, the inputs' size; absent
     /// views are not written.
     MutableImageView corrected_a, corrected_b;
+    /// Receives the trained network (the one that corrected the frame; held out, the first
+    /// network at its best epoch) and Adam's state: the next frame's Inputs::warm_start.
+    ModelState* model_state = nullptr;
 };
 
 /// Corrects one frame: trains the parameter network on this frame alone (self-supervised,
