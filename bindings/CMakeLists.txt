@@ -26,6 +26,7 @@ pybind11_add_module(sspc_python MODULE
     src/correct_binding.cpp
     src/errors.cpp
     src/metrics_binding.cpp
+    src/model_state_binding.cpp
     src/module.cpp
     src/options_binding.cpp
     src/progress_bridge.cpp

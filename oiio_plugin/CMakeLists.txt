@@ -51,7 +51,9 @@ add_library(sspc_command STATIC
     file_route/file_request.cpp
     file_route/external_denoiser.cpp
     file_route/frame_inputs.cpp
+    file_route/frame_sequence.cpp
     file_route/interrupt_guard.cpp
+    file_route/layer_states.cpp
     file_route/native_image.cpp
     file_route/preview_image.cpp
     file_route/progress_bar.cpp

@@ -6,6 +6,8 @@
 
 namespace sspc::python {
 
+/// sspc.ModelState (before correct(), whose report holds one).
+void register_model_state(pybind11::module_& m);
 /// sspc.correct().
 void register_correct(pybind11::module_& m);
 /// sspc.correct_files() (raises RuntimeError when the module was built without oiio_plugin).

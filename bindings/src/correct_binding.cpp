@@ -25,7 +25,7 @@ constexpr const char* kDoc =
     R"doc(correct(noisy_a, noisy_b, denoised_a, denoised_b, *, albedo_a=None, albedo_b=None,
         normal_a=None, normal_b=None, visibility_a=None, visibility_b=None, depth_a=None,
         depth_b=None, preset="paper", options=None, progress=None, halves=False,
-        **overrides)
+        warm_start=None, **overrides)
     -> (image, report), or (image, report, (corrected_a, corrected_b)) with halves=True
 
 Post-corrects one frame rendered as two independent halves A and B (two seeds, half the
@@ -55,7 +55,11 @@ float32 rather than read in place), and "estimates": reference-free estimated re
 noisy, denoised, corrected and output halves (an estimate of each half's error against the
 other half's noisy image; compare them, they are not measurements). halves=True also returns
 the two corrected halves g_A, g_B (H x W x 3 float32, after the safety net, before averaging):
-the images the estimates are about.
+the images the estimates are about. report["model_state"] is the trained network (an
+sspc.ModelState); the next frame of an animation given it as warm_start= starts from it and
+trains warm_start_epochs epochs (its model, which must be the options' unless preset "auto",
+replaces the options' window, network size and features; report["warm_start_frames"] says
+how many frames it had seen).
 
 Raises TypeError for non-arrays and unknown keywords, ValueError for bad shapes, dtypes,
 sizes and option values (the core's message, naming the argument), sspc.Cancelled, and
@@ -108,6 +112,14 @@ py::tuple correct(const py::args& args, const py::kwargs& keywords) {
     const py::object options_obj = take(kwargs, "options", py::none());
     const py::object progress = take(kwargs, "progress", py::none());
     const py::object halves_obj = take(kwargs, "halves", py::bool_(false));
+    const py::object warm_obj = take(kwargs, "warm_start", py::none());
+    const sspc::ModelState* warm = nullptr;
+    if (!warm_obj.is_none()) {
+        if (!py::isinstance<sspc::ModelState>(warm_obj))
+            throw py::type_error("warm_start must be an sspc.ModelState (got " +
+                                 type_name(warm_obj) + ")");
+        warm = &warm_obj.cast<const sspc::ModelState&>();
+    }
     if (!PyUnicode_Check(preset.ptr()))
         throw py::type_error("preset must be a str (got " + type_name(preset) + ")");
     if (!PyBool_Check(halves_obj.ptr())) throw py::type_error("halves must be True or False");
@@ -132,7 +144,10 @@ py::tuple correct(const py::args& args, const py::kwargs& keywords) {
 
     sspc::MutableImageView dst;
     py::array_t<float> image = new_rgb_image(noisy_a.height, noisy_a.width, dst);
+    in.warm_start = warm;
+    sspc::ModelState state;
     sspc::ExtraOutputs extra;
+    extra.model_state = &state;
     py::object half_a = py::none(), half_b = py::none();
     if (halves) {
         half_a = new_rgb_image(noisy_a.height, noisy_a.width, extra.corrected_a);
@@ -160,6 +175,7 @@ py::tuple correct(const py::args& args, const py::kwargs& keywords) {
     }
     py::dict report_object = to_python(report.to_record());
     report_object["converted_inputs"] = converted;
+    report_object["model_state"] = py::cast(std::move(state));
     if (halves) return py::make_tuple(image, report_object, py::make_tuple(half_a, half_b));
     return py::make_tuple(image, report_object);
 }

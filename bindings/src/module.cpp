@@ -35,6 +35,7 @@ PYBIND11_MODULE(_sspc, m) {
     options.disable_function_signatures();
     sspc::python::register_errors(m);
     sspc::python::register_options(m);
+    sspc::python::register_model_state(m);
     sspc::python::register_correct(m);
     sspc::python::register_correct_files(m);
     sspc::python::register_metrics(m);

@@ -51,7 +51,8 @@ std::string check_passes(const std::vector<NamedPass>& passes) {
 
 bool correct_passes(const PassImages& a, const PassImages& b, const sspc::Options& options,
                     sspc::Report* report, const sspc::ProgressFn& progress, PassImage& out,
-                    std::string& error) {
+                    std::string& error, const sspc::ModelState* warm_start,
+                    sspc::ModelState* model_state) {
     const std::vector<NamedPass> passes = named_passes(a, b);
     if (error = check_passes(passes); !error.empty()) return false;
     std::vector<FloatPlanes> planes(passes.size());
@@ -78,7 +79,10 @@ bool correct_passes(const PassImages& a, const PassImages& b, const sspc::Option
     // R, G, B are the first three planes.
     const MutableImageView rgb = MutableImageView::planar(corrected.plane(0), noisy_a.window.width,
                                                           noisy_a.window.height, 3);
-    const sspc::Status status = sspc::correct(rgb, in, options, report, progress);
+    in.warm_start = warm_start;
+    sspc::ExtraOutputs extra;
+    extra.model_state = model_state;
+    const sspc::Status status = sspc::correct(rgb, in, options, report, progress, extra);
     if (!status) {
         error = status.code == sspc::Status::Code::Cancelled ? "cancelled" : status.message;
         return false;

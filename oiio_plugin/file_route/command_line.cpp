@@ -261,6 +261,7 @@ std::string usage_text() {
            "\n"
            "Usage: sspc SEED_A.exr SEED_B.exr -o OUT.exr [options]\n"
            "       sspc --noisy-a F --denoised-a F ... --noisy-b F ... -o OUT.exr [options]\n"
+           "       sspc --frames 1-24 A_####.exr B_####.exr -o OUT_####.exr [options]\n"
            "\n"
            "SEED_A and SEED_B are the same frame rendered twice with different seeds, each with\n"
            "half the samples, as Blender multilayer EXRs. OUT.exr holds every channel and\n"
@@ -286,6 +287,9 @@ std::string usage_text() {
            "\n"
            "Output:\n" +
            field_entries("Output") +
+           "\n"
+           "Animation (a frame that starts from the frame before trains warm_start_epochs):\n" +
+           field_entries("Animation") +
            "\n"
            "Exit status: 0 on success, 1 on errors, 2 on usage errors, 130 when interrupted.\n";
 }

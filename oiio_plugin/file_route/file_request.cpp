@@ -9,6 +9,7 @@ std::vector<std::string> FileRequest::input_files() const {
         for (const std::string& f : half)
             if (!f.empty()) files.push_back(f);
     if (!reference.empty()) files.push_back(reference);
+    if (!warm_start.empty()) files.push_back(warm_start);
     return files;
 }
 
@@ -54,6 +55,17 @@ std::span<const RequestField> request_fields() {
          "the preview's display (default: the config's)", &R::preview_display},
         {"preview_view", FieldType::Text, "Output", "V",
          "the preview's view (default: the display's)", &R::preview_view},
+        {"frames", FieldType::Text, "Animation", "FIRST-LAST",
+         "correct these frames in order, each starting from the networks of the frame before; "
+         "'#' in file names stands for the frame number (shot_####.exr)",
+         &R::frames},
+        {"warm_start", FieldType::Path, "Animation", "STATE",
+         "start from the networks an earlier frame saved with --save-state (resuming an "
+         "animation), training warm_start_epochs epochs",
+         &R::warm_start},
+        {"save_state", FieldType::Path, "Animation", "STATE",
+         "save the trained networks (one per view layer) for the next frame's --warm-start",
+         &R::save_state},
     };
     return kFields;
 }

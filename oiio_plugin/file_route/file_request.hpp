@@ -39,6 +39,7 @@ struct FileRequest {
     std::string view_layer, noisy_pass, denoised_pass, visibility_pass;  ///< Passes
     bool replace_combined = false, overwrite_input = false;              ///< Output
     std::string reference, report, colorspace, preview, preview_display, preview_view;
+    std::string frames, warm_start, save_state;  ///< Animation
 
     /// The separate file of one buffer ("" when none).
     const std::string& separate_file(Half half, BufferKind kind) const {
@@ -61,7 +62,7 @@ enum class FieldType {
 struct RequestField {
     std::string_view name;  ///< "visibility_pass"
     FieldType type;
-    std::string_view section;  ///< "General", "Passes" or "Output"
+    std::string_view section;  ///< "General", "Passes", "Output" or "Animation"
     std::string_view metavar;  ///< what the value is in --help: "NAME", "FILE"
     std::string_view doc;      ///< one line
     std::variant<std::string FileRequest::*, bool FileRequest::*, std::int64_t FileRequest::*>

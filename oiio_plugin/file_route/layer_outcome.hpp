@@ -10,6 +10,7 @@
 #include "reference_metrics.hpp"
 #include "sspc/exr/float_planes.hpp"
 #include "sspc/exr/pass_image.hpp"
+#include "sspc/model_state.hpp"
 #include "sspc/report.hpp"
 
 namespace sspc::file_route {
@@ -24,6 +25,7 @@ struct LayerOutcome {
     std::string noisy_pass_in_base;
     exr::PassImage corrected;  ///< R G B [A] in the inputs' colour space
     sspc::Report report;
+    sspc::ModelState state;  ///< the trained network, for the next frame's warm start
     std::optional<LayerMetrics> metrics;
     /// Scene-linear images for the preview: noisy mean, denoised mean, corrected, reference.
     exr::FloatPlanes noisy_mean, denoised_mean, corrected_linear, reference;

@@ -14,6 +14,38 @@ ImageMetrics measure(const exr::FloatPlanes& image, const exr::FloatPlanes& refe
     return {sspc::relmse(x, ref), sspc::psnr(x, ref), sspc::smape(x, ref)};
 }
 
+TemporalMetrics measure_change(const LayerImages& now, const LayerImages& before, int frame,
+                               int previous) {
+    auto change = [&](const exr::FloatPlanes& x, const exr::FloatPlanes& x_prev) {
+        return sspc::temporal_relmse(x.view(), x_prev.view(), now.reference.view(),
+                                     before.reference.view());
+    };
+    return {now.view_layer,
+            frame,
+            previous,
+            change(now.noisy, before.noisy),
+            change(now.denoised, before.denoised),
+            change(now.corrected, before.corrected)};
+}
+
+std::string temporal_line(const TemporalMetrics& m) {
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "%stemporal relMSE from frame %d to %d (the change vs the reference's): "
+                  "noisy %.6g, denoised %.6g, corrected %.6g\n",
+                  m.view_layer.empty() ? "" : (m.view_layer + ": ").c_str(), m.previous, m.frame,
+                  m.noisy, m.denoised, m.corrected);
+    return line;
+}
+
+sspc::Record temporal_record(const TemporalMetrics& m) {
+    return sspc::Record::object()
+        .set("from_frame", m.previous)
+        .set("noisy", m.noisy)
+        .set("denoised", m.denoised)
+        .set("corrected", m.corrected);
+}
+
 std::string reference_pass(const std::vector<std::string>& channels, std::string_view filename,
                            std::string_view view_layer, std::string& error) {
     const std::string combined =

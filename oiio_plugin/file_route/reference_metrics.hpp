@@ -30,6 +30,29 @@ struct LayerMetrics {
     ImageMetrics corrected;      ///< of the sspc output
 };
 
+/// One view layer's scene-linear images of one frame: what the frame after it is compared
+/// with (the temporal metric).
+struct LayerImages {
+    std::string view_layer;
+    exr::FloatPlanes noisy, denoised, corrected, reference;
+};
+
+/// Temporal relMSE (sspc::temporal_relmse: relMSE of the change from one frame to the next,
+/// against the reference's change) of one view layer's images.
+struct TemporalMetrics {
+    std::string view_layer;
+    int frame = 0, previous = 0;
+    double noisy = 0.0, denoised = 0.0, corrected = 0.0;
+};
+
+/// The temporal metrics of the change from `before` (frame `previous`) to `now` (`frame`).
+TemporalMetrics measure_change(const LayerImages& now, const LayerImages& before, int frame,
+                               int previous);
+
+/// One line for stdout, and the record ({"from_frame", "noisy", "denoised", "corrected"}).
+std::string temporal_line(const TemporalMetrics& m);
+sspc::Record temporal_record(const TemporalMetrics& m);
+
 /// relMSE, PSNR and SMAPE of `image` against `reference` (first three channels; NaN when the
 /// sizes differ).
 ImageMetrics measure(const exr::FloatPlanes& image, const exr::FloatPlanes& reference);

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "atomic_output_file.hpp"
@@ -14,6 +15,7 @@
 #include "corrected_output.hpp"
 #include "external_denoiser.hpp"
 #include "frame_inputs.hpp"
+#include "frame_sequence.hpp"
 #include "interrupt_guard.hpp"
 #include "layer_outcome.hpp"
 #include "native_image.hpp"
@@ -37,11 +39,16 @@ namespace fs = std::filesystem;
 
 // Everything the stages of one run share, filled stage by stage.
 struct Run {
-    Run(const FileRequest& r, const RunHooks& h) : request(r), hooks(h) {}
+    Run(const FileRequest& r, const RunHooks& h, const LayerStates* w, std::string l)
+        : request(r), hooks(h), warm(w), label(std::move(l)) {}
 
     const FileRequest& request;
     const RunHooks& hooks;
-    AtomicOutputFile output_file, report_file, preview_file;
+    const LayerStates*
+        warm;               // where each layer starts (a sequence's frame before, or --warm-start)
+    LayerStates warm_file;  // read from --warm-start
+    std::string label;      // "frame 7" in a sequence, for the progress bar
+    AtomicOutputFile output_file, report_file, preview_file, state_file;
     RequestColour colour;
     std::array<exr::FileParts, 2> seeds;  // their headers, when there are seed files
     std::string base_name;                // seed A (or the separate noisy_a)
@@ -144,6 +151,7 @@ std::vector<std::pair<std::string, std::string>> named_outputs(const FileRequest
     std::vector<std::pair<std::string, std::string>> outputs = {{"-o", r.output}};
     if (!r.report.empty()) outputs.emplace_back("--report", r.report);
     if (!r.preview.empty()) outputs.emplace_back("--preview", r.preview);
+    if (!r.save_state.empty()) outputs.emplace_back("--save-state", r.save_state);
     return outputs;
 }
 
@@ -201,6 +209,7 @@ std::string reserve_outputs(Run& run) {
     if (!run.output_file.reserve(r.output, error)) return error;
     if (!r.report.empty() && !run.report_file.reserve(r.report, error)) return error;
     if (!r.preview.empty() && !run.preview_file.reserve(r.preview, error)) return error;
+    if (!r.save_state.empty() && !run.state_file.reserve(r.save_state, error)) return error;
     std::string config;
     if (std::string m = run.colour.prepare(r, config); !m.empty()) return m;
     if (!config.empty()) detail(run, "OpenColorIO config: " + config);
@@ -256,6 +265,25 @@ std::string read_headers(Run& run) {
             note(run, "correcting view layer '" + all[0] + "' of " + join(all) +
                           " (--view-layer NAME or all chooses)");
     }
+    return {};
+}
+
+// Stage: the networks each layer starts from (--warm-start, unless a sequence hands them
+// over), one for every layer to correct.
+std::string read_warm_start(Run& run) {
+    const FileRequest& r = run.request;
+    std::string error;
+    if (!run.warm && !r.warm_start.empty()) {
+        if (!read_layer_states(r.warm_start, run.warm_file, error)) return error;
+        run.warm = &run.warm_file;
+    }
+    if (!run.warm) return {};
+    for (const std::string& layer : run.layers)
+        if (!run.warm->find(layer))
+            return (r.warm_start.empty() ? std::string("the frame before")
+                                         : "--warm-start " + r.warm_start) +
+                   " has no network for view layer '" + layer + "' (it has " +
+                   (run.warm->layers.empty() ? "none" : run.warm->names()) + ")";
     return {};
 }
 
@@ -361,7 +389,8 @@ std::string correct_layer(Run& run, size_t i) {
     for (BufferKind k : kAllBufferKinds)
         for (Half h : kBothHalves)
             if (in.has(h, k)) o.sources.emplace_back(buffer_name(h, k), in.source(h, k));
-    ProgressBar bar(!r.quiet && !run.hooks.progress, layer_label(layer));
+    ProgressBar bar(!r.quiet && !run.hooks.progress,
+                    (run.label.empty() ? "" : run.label + ": ") + layer_label(layer));
     const std::string stage_prefix = run.layers.size() > 1 ? layer + ": " : "";
     auto progress = [&](float fraction, std::string_view stage) {
         if (!run.hooks.progress) return bar.update(fraction, stage);
@@ -372,8 +401,9 @@ std::string correct_layer(Run& run, size_t i) {
         return !run.cancelled;
     };
     std::string error;
+    const sspc::ModelState* warm = run.warm ? run.warm->find(layer) : nullptr;
     const bool ok = exr::correct_passes(in.half(Half::A), in.half(Half::B), r.options, &o.report,
-                                        progress, o.corrected, error);
+                                        progress, o.corrected, error, warm, &o.state);
     bar.finish();
     if (!ok && !run.cancelled && !interrupt_requested())
         return (layer.empty() ? "" : layer + ": ") + error;
@@ -387,6 +417,9 @@ std::string correct_layer(Run& run, size_t i) {
     note(run, layer_label(layer) + ": " + estimate_text(o.report));
     if (!o.report.selection.empty())
         note(run, layer_label(layer) + ": auto chose " + o.report.selection);
+    if (warm)
+        detail(run, layer_label(layer) + ": started from the network of " +
+                        std::to_string(warm->frames) + " earlier frame(s): " + warm->describe());
     if (!r.reference.empty() || !r.preview.empty())
         measure_layer(in, run.references[i], r.reference, run.reference_passes[i], o);
     if (std::string m = run.colour.from_linear(o.corrected); !m.empty())
@@ -430,6 +463,14 @@ std::string write_outputs(Run& run) {
         CheckedOutputProxy file(run.preview_file.descriptor(), run.preview_file.temporary_path());
         if (!write_preview(file, run.outcomes, run.colour, error)) return r.preview + ": " + error;
     }
+    for (LayerOutcome& o : run.outcomes)
+        run.result.states.layers.emplace_back(o.view_layer, std::move(o.state));
+    if (!r.save_state.empty()) {
+        CheckedOutputProxy file(run.state_file.descriptor(), run.state_file.temporary_path());
+        if (!write_text_file(file, run.state_file.temporary_path(),
+                             layer_states_bytes(run.result.states), error))
+            return r.save_state + ": " + error;
+    }
     return {};
 }
 
@@ -441,21 +482,28 @@ std::string commit_outputs(Run& run) {
     if (!run.output_file.commit(error)) return error;
     if (!r.report.empty() && !run.report_file.commit(error)) return error;
     if (!r.preview.empty() && !run.preview_file.commit(error)) return error;
+    if (!r.save_state.empty() && !run.state_file.commit(error)) return error;
     detail(run, "wrote " + r.output);
-    for (const LayerOutcome& o : run.outcomes)
-        if (o.metrics) run.result.metrics_text += metrics_table(*o.metrics);
+    for (LayerOutcome& o : run.outcomes) {
+        if (!o.metrics) continue;
+        run.result.metrics_text += metrics_table(*o.metrics);
+        run.result.images.push_back({o.view_layer, std::move(o.noisy_mean),
+                                     std::move(o.denoised_mean), std::move(o.corrected_linear),
+                                     std::move(o.reference)});
+    }
     return {};
 }
 
-}  // namespace
-
-RunResult run_sspc(const FileRequest& request, const RunHooks& hooks) {
+// One frame: every stage in order. `warm`: the networks to start from (nullptr: those of
+// --warm-start, if any); `label` names the frame of a sequence.
+RunResult run_frame(const FileRequest& request, const RunHooks& hooks, const LayerStates* warm,
+                    const std::string& label = "") {
     if (std::string problem = check_request(request); !problem.empty())
         return failed(problem, kExitUsage);
-    Run run(request, hooks);
+    Run run(request, hooks, warm, label);
     using Stage = std::string (*)(Run&);
-    for (Stage stage : {reserve_outputs, read_headers, load_inputs, load_references, correct_layers,
-                        write_outputs, commit_outputs}) {
+    for (Stage stage : {reserve_outputs, read_headers, read_warm_start, load_inputs,
+                        load_references, correct_layers, write_outputs, commit_outputs}) {
         const std::string problem = stage(run);
         if (interrupt_requested()) {
             RunResult r = failed("interrupted; nothing written", 128 + interrupt_signal());
@@ -470,6 +518,72 @@ RunResult run_sspc(const FileRequest& request, const RunHooks& hooks) {
         if (!problem.empty()) return failed(problem);
     }
     return std::move(run.result);
+}
+
+// With a reference, the temporal metrics of each layer from `before` (frame `previous`) to
+// `now`, into the frame's metrics text and record.
+void add_temporal_metrics(const std::vector<LayerImages>& now,
+                          const std::vector<LayerImages>& before, int frame, int previous,
+                          std::string& text, Record& record) {
+    Record::List layers;
+    for (const LayerImages& layer : now)
+        for (const LayerImages& earlier : before)
+            if (earlier.view_layer == layer.view_layer) {
+                const TemporalMetrics m = measure_change(layer, earlier, frame, previous);
+                text += temporal_line(m);
+                layers.push_back(temporal_record(m).set("view_layer", m.view_layer));
+            }
+    if (!layers.empty()) record.set("temporal", layers);
+}
+
+// --frames: the frames in order, each from the networks of the one before; notes and the
+// progress say which frame; with --reference, the temporal metrics of each frame after the
+// first.
+RunResult run_sequence(const FileRequest& request, const RunHooks& hooks) {
+    int first = 0, last = 0;
+    std::string error;
+    if (!parse_frames(request.frames, first, last, error)) return failed(error, kExitUsage);
+    if (std::string problem = check_sequence(request); !problem.empty())
+        return failed(problem, kExitUsage);
+    RunResult sequence;
+    Record::List frames;
+    LayerStates previous;
+    std::vector<LayerImages> previous_images;
+    const int count = last - first + 1;
+    for (int frame = first; frame <= last; ++frame) {
+        const std::string label = "frame " + std::to_string(frame);
+        RunHooks frame_hooks;
+        frame_hooks.message = [&](const std::string& text) { say(hooks, label + ": " + text); };
+        if (hooks.progress)
+            frame_hooks.progress = [&](float fraction, std::string_view stage) {
+                return hooks.progress((float(frame - first) + fraction) / float(count),
+                                      label + ": " + std::string(stage));
+            };
+        const FileRequest one = frame_request(request, frame, frame == first);
+        RunResult r = run_frame(one, frame_hooks, frame == first ? nullptr : &previous, label);
+        if (r.exit_code != kExitOk) {
+            r.error = label + ": " + r.error +
+                      (frame > first ? " (the frames before it are written)" : "");
+            return r;
+        }
+        Record entry = Record::object().set("frame", frame).set("report", r.report);
+        sequence.metrics_text += r.metrics_text;
+        add_temporal_metrics(r.images, previous_images, frame, frame - 1, sequence.metrics_text,
+                             entry);
+        frames.push_back(entry);
+        previous = std::move(r.states);
+        previous_images = std::move(r.images);
+    }
+    sequence.report = Record::object().set("frames", frames);
+    sequence.states = std::move(previous);
+    return sequence;
+}
+
+}  // namespace
+
+RunResult run_sspc(const FileRequest& request, const RunHooks& hooks) {
+    return request.frames.empty() ? run_frame(request, hooks, nullptr)
+                                  : run_sequence(request, hooks);
 }
 
 int run_sspc(const FileRequest& request) {

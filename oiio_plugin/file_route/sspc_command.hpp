@@ -7,6 +7,8 @@
 #include <string>
 
 #include "file_request.hpp"
+#include "layer_states.hpp"
+#include "reference_metrics.hpp"
 #include "sspc/record.hpp"
 #include "sspc/sspc.hpp"
 
@@ -35,6 +37,8 @@ struct RunResult {
     bool interrupted = false;  ///< a signal arrived (interrupt_guard.hpp; nothing written)
     sspc::Record report;       ///< the run report (run_report.hpp), also without --report
     std::string metrics_text;  ///< the --reference table the command prints on stdout
+    LayerStates states;        ///< the networks trained, one per view layer (--save-state's)
+    std::vector<LayerImages> images;  ///< with a reference: each layer's, for the next frame
 };
 
 /// Runs the request as run_sspc(request) does but prints nothing except through `hooks`: the
@@ -42,9 +46,11 @@ struct RunResult {
 RunResult run_sspc(const FileRequest& request, const RunHooks& hooks);
 
 /// Runs the command: loads the seeds, corrects every requested view layer, and writes the
-/// output EXR (and the report and preview) atomically. Prints errors on stderr naming the file
-/// and the pass. Returns kExitOk on success, kExitUsage for inconsistent arguments,
-/// kExitError for any other failure (nothing is written), 128 + signal when interrupted.
+/// output EXR (and the report, preview and saved state) atomically; with --frames, frame by
+/// frame in order, each frame's outputs atomic (a failed frame stops the run, the frames
+/// before it stay written), the report then {"frames": [{"frame", "report"}, ...]}. Prints errors
+/// on stderr naming the file and the pass. Returns kExitOk on success, kExitUsage for inconsistent
+/// arguments, kExitError for any other failure (nothing is written), 128 + signal when interrupted.
 int run_sspc(const FileRequest& request);
 
 }  // namespace sspc::file_route

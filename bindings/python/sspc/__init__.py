@@ -14,6 +14,7 @@ the denoiser's bias; no reference and no pre-trained weights.
 
 correct()        NumPy arrays in, a corrected H x W x 3 float32 array and a report dict out
 correct_files()  the `sspc` command's file route (Blender multilayer EXRs) in-process
+ModelState       the network a frame trained: report["model_state"], correct(warm_start=)
 Options          every option; presets() lists the presets, preset(name) gives one
 option_table()   every option's name, type, range and doc (request_fields(), buffer_kinds():
                  correct_files()' other keywords and the kinds of image)
@@ -27,6 +28,7 @@ import re as _re
 try:
     from ._sspc import (
         Cancelled,
+        ModelState,
         Options,
         __version__,
         buffer_kinds,
@@ -56,6 +58,7 @@ from . import metrics  # noqa: E402 (after the module: metrics imports from it)
 
 __all__ = [
     "Cancelled",
+    "ModelState",
     "Options",
     "__version__",
     "buffer_kinds",

@@ -78,6 +78,8 @@ class Options:
     allow_dependent_halves: bool
     """Correct even when the two halves are the same image (for experiments: the result and
     the estimates are then meaningless)."""
+    warm_start_epochs: int
+    """Epochs of a frame that starts from the previous frame's network (animation)."""
     # </generated>
     @property
     def preset(self) -> str:
@@ -113,6 +115,7 @@ class Options:
         refit: bool = ...,
         time_budget: float = ...,
         allow_dependent_halves: bool = ...,
+        warm_start_epochs: int = ...,
         # </generated>
     ) -> None:
         """Options of `preset` with overrides (TypeError: bad name or type; ValueError: bad value)."""
@@ -136,6 +139,26 @@ def option_table() -> list[dict[str, Any]]:
 
 def request_fields() -> list[dict[str, Any]]:
     """correct_files()' keywords besides options and files: {"name", "type", "section", "doc"}."""
+
+class ModelState:
+    """The network one frame's correction trained, with its model: report["model_state"] of
+    correct(), the next frame's correct(..., warm_start=state)."""
+
+    setting: str
+    window: int
+    hidden_layers: int
+    hidden_width: int
+    features: list[str]
+    frames: int
+    """Frames the network was trained on (1: trained from scratch)."""
+    adam_steps: int
+    parameter_count: int
+    def describe(self) -> str: ...
+    def to_bytes(self) -> bytes:
+        """The state in sspc's versioned binary format (with a checksum)."""
+    @staticmethod
+    def from_bytes(data: bytes) -> "ModelState":
+        """Reads to_bytes()' output; ValueError saying what is wrong otherwise."""
 
 def buffer_kinds() -> list[dict[str, Any]]:
     """The kinds of image of one half: {"name", "required", "channels"}."""
@@ -186,8 +209,10 @@ def correct(
     refit: bool = ...,
     time_budget: float = ...,
     allow_dependent_halves: bool = ...,
+    warm_start_epochs: int = ...,
     # </generated>
     halves: bool = False,
+    warm_start: Optional[ModelState] = None,
 ) -> Any:
     """Post-corrects one frame from its two halves; returns (H x W x 3 float32, report), and
     with halves=True also the corrected halves (g_A, g_B).
@@ -195,6 +220,7 @@ def correct(
     Colour, albedo and normal arrays are H x W x 3 or 4; visibility and depth H x W or
     H x W x C. float32 is read in place (any strides); float16/float64 are converted. The GIL
     is released; progress(fraction, stage) returning False raises Cancelled.
+    report["model_state"] is the trained network; warm_start= starts from one (animation).
     """
 
 def correct_files(
@@ -232,6 +258,7 @@ def correct_files(
     refit: bool = ...,
     time_budget: float = ...,
     allow_dependent_halves: bool = ...,
+    warm_start_epochs: int = ...,
     verbose: bool = False,
     quiet: bool = False,
     max_pixels: int = ...,
@@ -247,6 +274,9 @@ def correct_files(
     preview: Optional[PathLike] = None,
     preview_display: Optional[str] = None,
     preview_view: Optional[str] = None,
+    frames: Optional[str] = None,
+    warm_start: Optional[PathLike] = None,
+    save_state: Optional[PathLike] = None,
     noisy_a: Optional[PathLike] = None,
     noisy_b: Optional[PathLike] = None,
     denoised_a: Optional[PathLike] = None,

@@ -28,9 +28,11 @@ struct PassImages {
 /// channels), with a.noisy's data window. Every input must have that window. Returns false
 /// with `error` naming the buffer as sspc::correct names it ("albedo_b is 64x64+0+0 but
 /// noisy_a is 128x128+0+0", "normal_a has channels (X) but needs X, Y, Z (or R, G, B)"), or
-/// "cancelled" when `progress` returned false; `out` is then unchanged.
+/// "cancelled" when `progress` returned false; `out` is then unchanged. `warm_start` and
+/// `model_state` (optional) are sspc::Inputs::warm_start and sspc::ExtraOutputs::model_state.
 bool correct_passes(const PassImages& a, const PassImages& b, const sspc::Options& options,
                     sspc::Report* report, const sspc::ProgressFn& progress, PassImage& out,
-                    std::string& error);
+                    std::string& error, const sspc::ModelState* warm_start = nullptr,
+                    sspc::ModelState* model_state = nullptr);
 
 }  // namespace sspc::exr
