@@ -102,6 +102,9 @@ def parse_args(argv, addon):
                    help="redo frames whose output exists (default: skip them)")
     p.add_argument("--keep-seeds", action="store_true",
                    help="keep the two seed renders beside each output")
+    p.add_argument("--warm-start", action=argparse.BooleanOptionalAction,
+                   help="each frame of the range starts from the correction of the frame "
+                        "before, saved beside its output (default: the scene's setting, on)")
     g = p.add_argument_group("correction (default: the scene's add-on settings)")
     g.add_argument("--preset", choices=list(addon.option_table.PRESETS))
     for name in addon.properties.ENGINE_OPTIONS:  # the module's options, as the panel has them
@@ -208,6 +211,8 @@ def option_overrides(args, addon):
     for flag in ("replace_combined", "keep_seeds"):
         if getattr(args, flag):
             flags.append("--" + flag.replace("_", "-"))
+    if args.warm_start is not None:
+        flags.append("--warm-start" if args.warm_start else "--no-warm-start")
     return flags
 
 
@@ -248,6 +253,8 @@ def apply_settings(settings, args, addon):
         settings.overwrite = True
     if args.keep_seeds:
         settings.keep_seeds = True
+    if args.warm_start is not None:
+        settings.warm_start = args.warm_start
     settings.load_image = False  # nothing to show in background mode
 
 

@@ -170,6 +170,14 @@ OPTIONS = {
             "correct even when the two halves are the same image (for "
             "experiments: the result and the estimates are then meaningless)"),
     },
+    "warm_start_epochs": {
+        "type": "int",
+        "min": 0,
+        "max": None,
+        "doc": (
+            "epochs of a frame that starts from the previous frame's network "
+            "(animation)"),
+    },
 }
 
 PRESETS = {
@@ -204,6 +212,7 @@ PRESETS = {
             "refit": False,
             "time_budget": 0.0,
             "allow_dependent_halves": False,
+            "warm_start_epochs": 5,
         },
     },
     "balanced": {
@@ -237,6 +246,7 @@ PRESETS = {
             "refit": False,
             "time_budget": 0.0,
             "allow_dependent_halves": False,
+            "warm_start_epochs": 5,
         },
     },
     "paper": {
@@ -271,6 +281,7 @@ PRESETS = {
             "refit": False,
             "time_budget": 0.0,
             "allow_dependent_halves": False,
+            "warm_start_epochs": 5,
         },
     },
     "auto": {
@@ -306,6 +317,7 @@ PRESETS = {
             "refit": True,
             "time_budget": 0.0,
             "allow_dependent_halves": False,
+            "warm_start_epochs": 5,
         },
     },
 }

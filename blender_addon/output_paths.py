@@ -67,6 +67,13 @@ def seed_keep_paths(output):
     return tuple("%s.seed_%s.exr" % (stem, half) for half in HALVES)
 
 
+def state_path(output):
+    """Where the networks that corrected the frame whose EXR is `output` are saved (Warm
+    Start), for the next frame to start from: "<output stem>.sspcstate"."""
+    stem = output[:-4] if output.lower().endswith(".exr") else output
+    return stem + ".sspcstate"
+
+
 # The seed-render folder of one frame: ".sspc-<frame>-<host>-<pid>-<random>" beside the
 # output, so that a later run can tell its own host's leftovers from a killed Blender.
 _WORKDIR = re.compile(r"^\.sspc-(\d+)-(.+)-(\d+)-[^-]+$")

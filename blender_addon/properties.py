@@ -94,6 +94,9 @@ ENGINE_OPTIONS = {
     "seed": dict(name="Training Seed",
                  description="Random seed of the training: another value gives a slightly "
                              "different result"),
+    "warm_start_epochs": dict(name="Warm Training Passes", soft_max=20,
+                              description="Training passes of an animation frame that starts "
+                                          "from the frame before (Warm Start)"),
     "threads": dict(name="Threads", soft_max=64,
                     description="CPU threads of the correction (0: all cores)"),
 }
@@ -211,6 +214,13 @@ class SSPC_PG_settings(bpy.types.PropertyGroup):
         name="Overwrite", default=False,
         description="Re-render frames whose corrected EXR already exists (off: skip them, "
                     "so an interrupted animation resumes)")
+    warm_start: BoolProperty(
+        name="Warm Start", default=True,
+        description="In an animation, each frame starts from the correction the frame before "
+                    "learned (saved beside its EXR as .sspcstate) and trains only Warm "
+                    "Training Passes: several times faster. Off: every frame from scratch. "
+                    "A frame range's (or a farm task's) first frame always starts from "
+                    "scratch")
     keep_seeds: BoolProperty(
         name="Keep Seed Renders", default=False,
         description="Keep the two half-sample renders as <output>.seed_A.exr and "

@@ -193,8 +193,8 @@ class FramesRun(_Run):
                 else:
                     seed_render.render_seeds(self.scene, self.view_layers, self.settings,
                                              self.plan, log=self.log)
-                self._start_job(self.plan.seed_a, self.plan.seed_b, output, self.options,
-                                "frame %d" % frame, sync)
+                self._start_job(self.plan.seed_a, self.plan.seed_b, output,
+                                self._frame_options(frame, output), "frame %d" % frame, sync)
             except BaseException:
                 self.abort()
                 raise
@@ -203,6 +203,27 @@ class FramesRun(_Run):
             return RUNNING
         self._complete()
         return FINISHED
+
+    def _frame_options(self, frame, output):
+        """The correction options of `frame`: with Warm Start in a range of frames, it saves
+        its networks beside its output and starts from those of the frame before it in the
+        range (so that a resumed range gives the frames of an uninterrupted one); the range's
+        first frame starts from scratch, so a farm task's frames do not depend on others'."""
+        options = dict(self.options)
+        if not self.settings.warm_start or len(self.frames) < 2:
+            return options
+        options["save_state"] = output_paths.state_path(output)
+        index = self.frames.index(frame)
+        if index > 0:
+            before = self.frames[index - 1]
+            state = output_paths.state_path(
+                output_paths.output_path(self.scene, self.settings, before))
+            if os.path.isfile(state):
+                options["warm_start"] = state
+            else:
+                self.log("frame %d: no saved correction of frame %d (%s): trains from scratch"
+                         % (frame, before, state))
+        return options
 
     def _render_half(self, frame, output):
         """Stage "A"/"B": renders that half of `frame` beside `output`, unless it is there."""

@@ -147,6 +147,11 @@ class _PostCorrectionPanel:
         col = layout.column(heading="Files")
         col.prop(s, "overwrite")
         col.prop(s, "keep_seeds")
+        col = layout.column(heading="Animation")
+        col.prop(s, "warm_start")
+        sub = col.column()
+        sub.active = s.warm_start
+        sub.prop(s, "warm_start_epochs")
         col = layout.column(heading="Result")
         col.prop(s, "load_image")
         col.prop(s, "add_compositor_node")

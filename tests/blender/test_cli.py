@@ -40,8 +40,11 @@ def test_cli_frames_and_resume():
     pattern = os.path.join(out, "f_####")
     p = blender(BLEND, "-P", CLI, "--", "--frames", "1-2", "--output", pattern, *CHEAP_ARGS)
     assert p.returncode == 0, p.returncode
-    files = sorted(os.listdir(out))
+    files = sorted(f for f in os.listdir(out) if f.endswith(".exr"))
     assert files == ["f_0001.exr", "f_0002.exr"], files
+    # Warm start: each frame's networks beside it, for the next frame and a resumed run.
+    assert sorted(os.listdir(out)) == ["f_0001.exr", "f_0001.sspcstate", "f_0002.exr",
+                                       "f_0002.sspcstate"], os.listdir(out)
     assert "ViewLayer.SSPC.R" in common.read_exr(os.path.join(out, "f_0002.exr"))
     stamps = [os.stat(os.path.join(out, f)).st_mtime_ns for f in files]
 

@@ -1,7 +1,9 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """sspc.render_animation over 3 frames writes one EXR per frame, numbered like Blender's
-output; a second run skips the frames whose output exists (resumable), and renders only a
-missing one; overwrite=True redoes frames."""
+output, each frame after the first warm-started from the correction the frame before saved
+beside its EXR; a second run skips the frames whose output exists (resumable), and renders
+only a missing one, which starts from the saved correction of the frame before it;
+overwrite=True redoes frames (a range of one frame starts from scratch)."""
 
 import os
 import sys
@@ -17,6 +19,7 @@ scene = common.make_scene()
 OUT_DIR = os.path.join(WORK, "anim")
 common.configure(scene, output_path=os.path.join(OUT_DIR, "shot_###_sspc"))
 OUTPUTS = [os.path.join(OUT_DIR, "shot_%03d_sspc.exr" % f) for f in (1, 2, 3)]
+STATES = [p[:-4] + ".sspcstate" for p in OUTPUTS]
 
 renders = []
 
@@ -28,6 +31,11 @@ def count_render(sc, *args):
 bpy.app.handlers.render_pre.append(count_render)
 
 
+def warm_start_frames():
+    """How many frames the last corrected frame's network had seen before it."""
+    return addon.run_summary.last_summary.last_report["view_layers"][0]["warm_start_frames"]
+
+
 def mtimes():
     return [os.stat(p).st_mtime_ns for p in OUTPUTS]
 
@@ -36,8 +44,9 @@ def test_three_frames():
     before = common.scene_state(scene)
     assert bpy.ops.sspc.render_animation() == {"FINISHED"}
     common.assert_state(scene, before)
-    assert sorted(os.listdir(OUT_DIR)) == [os.path.basename(p) for p in OUTPUTS], \
+    assert sorted(os.listdir(OUT_DIR)) == sorted(os.path.basename(p) for p in OUTPUTS + STATES), \
         os.listdir(OUT_DIR)
+    assert warm_start_frames() == 2  # frame 3 from frame 2's network, which had seen frame 1
     assert renders == [(1, 7), (1, 8), (2, 7), (2, 8), (3, 7), (3, 8)], renders
     summary = addon.run_summary.last_summary
     assert [f for f, _ in summary.written] == [1, 2, 3] and summary.skipped == []
@@ -63,6 +72,7 @@ def test_resumes_missing_frame():
     assert bpy.ops.sspc.render_animation() == {"FINISHED"}
     assert renders == [(2, 7), (2, 8)], renders
     assert os.path.isfile(OUTPUTS[1])
+    assert warm_start_frames() == 1  # from frame 1's saved network
     assert (os.stat(OUTPUTS[0]).st_mtime_ns, os.stat(OUTPUTS[2]).st_mtime_ns) == (first, last)
 
 
@@ -71,6 +81,7 @@ def test_overwrite_and_range():
     assert bpy.ops.sspc.render_animation(frame_start=3, frame_end=3, overwrite=True) == \
         {"FINISHED"}
     assert renders == [(3, 7), (3, 8)], renders
+    assert warm_start_frames() == 0  # the first frame of its range
     assert common.leftovers(OUT_DIR) == []
 
 

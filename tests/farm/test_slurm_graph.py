@@ -3,7 +3,8 @@
 4-frame scene (make_scene.py) written as a job graph by the add-on's command line (cli.py
 --slurm) and submitted as a TD would (submit.sh). Checks that:
   - every corrected frame has the same bits in every channel as the single-machine animation
-    route (cli.py --frames) with the same options;
+    route (cli.py --frames) with the same options, run chunk by chunk (warm start: a range's
+    first frame, and so a task's, starts from scratch; the others from the frame before);
   - a render task killed while it runs leaves no seed render behind and its correction task
     never runs (aftercorr), the other chunk completes, and submitting the same graph again
     finishes only the missing frames (the done ones are left untouched);
@@ -37,6 +38,8 @@ WORK = os.environ.get("SSPC_TEST_DIR") or tempfile.mkdtemp(prefix="sspc_farm_")
 CHEAP = ["--preset", "fast", "--epochs", "1", "--window", "5", "--setting", "D",
          "--threads", "1"]
 FRAMES = (1, 2, 3, 4)
+#: What a corrected frame leaves: its EXR and the networks saved for the next frame.
+DONE = ["f_%04d.%s" % (f, ext) for f in FRAMES for ext in ("exr", "sspcstate")]
 GRAPH_TIMEOUT = 300
 
 
@@ -112,7 +115,7 @@ def test_graph_matches_direct_run(cluster):
     for job in ids:
         assert cluster.tasks(job) == {"0": "COMPLETED", "1": "COMPLETED"}, cluster.tasks(job)
     # The correction removed the seed renders it read (Keep Seed Renders is off).
-    assert outputs(out_dir) == ["f_%04d.exr" % f for f in FRAMES], outputs(out_dir)
+    assert outputs(out_dir) == DONE, outputs(out_dir)
     assert_same_frames(out_dir, FRAMES)
 
 
@@ -159,15 +162,15 @@ def test_killed_render_and_resubmission(cluster):
     assert not os.path.exists(os.path.join(folder, "logs", "correct_%s_1.log" % correct)), \
         "the correction of the killed render's chunk ran"
     # Chunk 0 is done; of chunk 1 only seed B's renders are there (no partial seed A).
-    assert outputs(out_dir) == ["f_0001.exr", "f_0002.exr", "f_0003.seed_B.exr",
-                                "f_0004.seed_B.exr"], outputs(out_dir)
-    done = {f: os.stat(os.path.join(out_dir, f)).st_mtime_ns for f in outputs(out_dir)[:2]}
+    assert outputs(out_dir) == DONE[:4] + ["f_0003.seed_B.exr", "f_0004.seed_B.exr"], \
+        outputs(out_dir)
+    done = {f: os.stat(os.path.join(out_dir, f)).st_mtime_ns for f in DONE[:4]}
 
     render_a, render_b, correct = submit(cluster, script)
     cluster.wait_until_idle(GRAPH_TIMEOUT)
     for job in (render_a, render_b, correct):
         assert cluster.tasks(job) == {"0": "COMPLETED", "1": "COMPLETED"}, cluster.tasks(job)
-    assert outputs(out_dir) == ["f_%04d.exr" % f for f in FRAMES], outputs(out_dir)
+    assert outputs(out_dir) == DONE, outputs(out_dir)
     assert {f: os.stat(os.path.join(out_dir, f)).st_mtime_ns for f in done} == done, \
         "the resubmission rewrote frames that were done"
     # Only the missing work ran: seed A of chunk 1, the correction of chunk 1.
@@ -211,8 +214,9 @@ def main():
     os.makedirs(WORK)
     BLEND = os.path.join(WORK, "scene.blend")
     blender("--python", os.path.join(HERE, "make_scene.py"), "--", BLEND)
-    blender(BLEND, "-P", CLI, "--", "--frames", "1-4", "--output",
-            os.path.join(WORK, "direct", "f_####"), *CHEAP)
+    for chunk in ("1-2", "3-4"):  # the graph's chunks (--chunk 2)
+        blender(BLEND, "-P", CLI, "--", "--frames", chunk, "--output",
+                os.path.join(WORK, "direct", "f_####"), *CHEAP)
     failures = 0
     # The cluster's folder is short: the munge socket's path must fit 108 bytes.
     cluster_dir = tempfile.mkdtemp(prefix="sspc_slurm_")
