@@ -73,6 +73,20 @@ struct RandomFrame {
     }
 };
 
+/// Two halves as correct()'s inputs: noisy, denoised and the features they have.
+inline Inputs inputs_of(const RandomFrame& a, const RandomFrame& b) {
+    Inputs in;
+    for (Half h : kBothHalves) {
+        const RandomFrame& f = h == Half::A ? a : b;
+        in.view(h, BufferKind::Noisy) = f.view(f.noisy, 3);
+        in.view(h, BufferKind::Denoised) = f.view(f.denoised, 3);
+        in.view(h, BufferKind::Albedo) = f.albedo_view();
+        in.view(h, BufferKind::Normal) = f.normal_view();
+        in.view(h, BufferKind::Visibility) = f.visibility_view();
+    }
+    return in;
+}
+
 /// The smallest domain covering the image and `region` grown by the window radius.
 inline Region domain_for(int width, int height, const Region& region, int window) {
     const int r = window / 2;

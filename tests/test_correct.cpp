@@ -22,18 +22,10 @@ struct Frame {
     Inputs inputs;
 
     Frame(int w, int h, Features f = {true, true, true, false})
-        : a(w, h, f, 1), b(w, h, f, 2), out(3 * size_t(w) * h, kSentinel) {
-        inputs.view(Half::A, BufferKind::Noisy) = a.view(a.noisy, 3);
-        inputs.view(Half::B, BufferKind::Noisy) = b.view(b.noisy, 3);
-        inputs.view(Half::A, BufferKind::Denoised) = a.view(a.denoised, 3);
-        inputs.view(Half::B, BufferKind::Denoised) = b.view(b.denoised, 3);
-        inputs.view(Half::A, BufferKind::Albedo) = a.albedo_view();
-        inputs.view(Half::B, BufferKind::Albedo) = b.albedo_view();
-        inputs.view(Half::A, BufferKind::Normal) = a.normal_view();
-        inputs.view(Half::B, BufferKind::Normal) = b.normal_view();
-        inputs.view(Half::A, BufferKind::Visibility) = a.visibility_view();
-        inputs.view(Half::B, BufferKind::Visibility) = b.visibility_view();
-    }
+        : a(w, h, f, 1),
+          b(w, h, f, 2),
+          out(3 * size_t(w) * h, kSentinel),
+          inputs(inputs_of(a, b)) {}
     MutableImageView dst() {
         return MutableImageView::interleaved(out.data(), a.width, a.height, 3);
     }

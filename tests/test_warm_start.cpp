@@ -19,16 +19,10 @@ struct SequenceFrame {
     std::vector<float> out;
 
     SequenceFrame(int w, int h, unsigned seed, Features f = {true, true, false, false})
-        : a(w, h, f, 2 * seed + 1), b(w, h, f, 2 * seed + 2), out(3 * size_t(w) * h) {
-        inputs.view(Half::A, BufferKind::Noisy) = a.view(a.noisy, 3);
-        inputs.view(Half::B, BufferKind::Noisy) = b.view(b.noisy, 3);
-        inputs.view(Half::A, BufferKind::Denoised) = a.view(a.denoised, 3);
-        inputs.view(Half::B, BufferKind::Denoised) = b.view(b.denoised, 3);
-        inputs.view(Half::A, BufferKind::Albedo) = a.albedo_view();
-        inputs.view(Half::B, BufferKind::Albedo) = b.albedo_view();
-        inputs.view(Half::A, BufferKind::Normal) = a.normal_view();
-        inputs.view(Half::B, BufferKind::Normal) = b.normal_view();
-    }
+        : a(w, h, f, 2 * seed + 1),
+          b(w, h, f, 2 * seed + 2),
+          inputs(inputs_of(a, b)),
+          out(3 * size_t(w) * h) {}
     MutableImageView dst() {
         return MutableImageView::interleaved(out.data(), a.width, a.height, 3);
     }
