@@ -44,10 +44,9 @@ struct Run {
 
     const FileRequest& request;
     const RunHooks& hooks;
-    const LayerStates*
-        warm;               // where each layer starts (a sequence's frame before, or --warm-start)
-    LayerStates warm_file;  // read from --warm-start
-    std::string label;      // "frame 7" in a sequence, for the progress bar
+    const LayerStates* warm;  // where each layer starts: the frame before, or warm_file
+    LayerStates warm_file;    // read from --warm-start
+    std::string label;        // "frame 7" in a sequence, for the progress bar
     AtomicOutputFile output_file, report_file, preview_file, state_file;
     RequestColour colour;
     std::array<exr::FileParts, 2> seeds;  // their headers, when there are seed files
@@ -564,6 +563,7 @@ RunResult run_sequence(const FileRequest& request, const RunHooks& hooks) {
         if (r.exit_code != kExitOk) {
             r.error = label + ": " + r.error +
                       (frame > first ? " (the frames before it are written)" : "");
+            r.metrics_text = sequence.metrics_text + r.metrics_text;
             return r;
         }
         Record entry = Record::object().set("frame", frame).set("report", r.report);
