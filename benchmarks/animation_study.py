@@ -17,9 +17,11 @@ Temporal relMSE (sspc.metrics.temporal_relmse) is relMSE of the frame-to-frame c
 pixel by pixel, without motion compensation.
 
 Warm-started modes run --frames in order in one sequence; "chunks of N" restarts from
-scratch every N frames (what a render farm's tasks of N frames do). Every mode runs with
-`deterministic`, and the study reruns frames 10-15 of the warm-started paper sequence from
-the state saved after frame 9 and says whether the bits are the full run's.
+scratch every N frames (what a render farm's tasks of N frames do; at the first budget only).
+Every mode runs with `deterministic`, so a frame trained from scratch is the independent
+run's (taken from it, not recomputed); the study reruns frames 10-15 of the warm-started
+paper sequence from the state saved after frame 9 and says whether the bits are the full
+run's.
 Writes OUT.csv (one row per budget, mode and frame) and OUT.md (the summary).
 """
 
@@ -100,13 +102,20 @@ def errors(x, frame, x_prev=None, prev=None):
     return raw, raw - noise, temporal, temporal - change_noise
 
 
-def run_mode(frames, numbers, mode, preset, warm, chunk, threads):
-    """[(image, seconds, report)] of each frame; warm: each frame from the state of the
-    frame before, restarting every `chunk` frames (0: never)."""
+def run_mode(frames, numbers, mode, preset, warm, chunk, threads, cold=None):
+    """[(image, seconds, report)] of each frame and {frame: state bytes}; warm: each frame
+    from the state of the frame before, restarting every `chunk` frames (0: never). A frame
+    trained from scratch is the independent run `cold` of the same preset has already made
+    (the same bits: deterministic), taken from there when given."""
     out, state, states = [], None, {}
     for i, (number, frame) in enumerate(zip(numbers, frames)):
-        if not warm or (chunk and i % chunk == 0):
+        if not warm or (chunk and i % chunk == 0) or i == 0:
             state = None
+        if state is None and cold is not None:
+            out.append(cold[0][i])
+            state = sspc.ModelState.from_bytes(cold[1][number])
+            states[number] = cold[1][number]
+            continue
         t0 = time.perf_counter()
         image, report = frame.correct(preset=preset, warm_start=state, deterministic=True,
                                       threads=threads)
@@ -169,9 +178,14 @@ def main():
               % (budget, args.frames[0], args.frames[-1]), flush=True)
         frames = [Frame(folder, manifest, f, budget) for f in args.frames]
         results = {m: [(f.image(m), "", None) for f in frames] for m in ("noisy", "oidn")}
+        independent = {}
         for mode, preset, warm, chunk in modes:
+            if chunk and budget != args.budgets[0]:
+                continue  # the chunks' cost is measured at one budget
             results[mode], states = run_mode(frames, args.frames, mode, preset, warm, chunk,
-                                             args.threads)
+                                             args.threads, independent.get(preset))
+            if not warm:
+                independent[preset] = (results[mode], states)
             if mode == "paper, warm-started":
                 check = rerun_check(frames, args.frames, results[mode], states, preset,
                                     args.threads)
