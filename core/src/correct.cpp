@@ -191,12 +191,8 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
                           start, timer, run_progress))
             return Status::cancelled();
     } else {
-        Model model;
-        model.window = options.window;
-        model.hidden_layers = options.hidden_layers;
-        model.hidden_width = options.hidden_width;
-        model.features = given;
-        if (!train_model(trained, frame, model, options, timer, run_progress))
+        if (!train_model(trained, frame, options_model(options, given), options, timer,
+                         run_progress))
             return Status::cancelled();
     }
     report.features = trained.model.features.names();
@@ -339,16 +335,12 @@ Status warm_start_options(const Inputs& in, const Options& options, Options& out
                                    std::string(buffer_kind_name(kind)) + " but this frame has no " +
                                    buffer_name(Half::A, kind) + "/" + buffer_name(Half::B, kind));
     if (!options.auto_select) {
-        Model own;
-        own.window = options.window, own.hidden_layers = options.hidden_layers;
-        own.hidden_width = options.hidden_width;
         auto given = [&](BufferKind k) {
             return uses(options, k) && in.view(Half::A, k).present();
         };
-        own.features.albedo = given(BufferKind::Albedo);
-        own.features.normal = given(BufferKind::Normal);
-        own.features.visibility = given(BufferKind::Visibility);
-        own.features.depth = given(BufferKind::Depth);
+        const Model own =
+            options_model(options, {given(BufferKind::Albedo), given(BufferKind::Normal),
+                                    given(BufferKind::Visibility), given(BufferKind::Depth)});
         if (own.describe() != state_model.describe())
             return Status::invalid("warm_start is a network of " + state_model.describe() +
                                    " but these options and inputs make " + own.describe() +

@@ -105,11 +105,7 @@ int selection_units(const Options& options, int width, int height) {
 bool select_model(TrainedModel& best, std::vector<CandidateModel>& candidates, std::string& why,
                   const Frame& frame, const Features& given, const Options& options,
                   Clock::time_point started, StageTimer& timer, RunProgress& progress) {
-    Model base;
-    base.window = options.window;
-    base.hidden_layers = options.hidden_layers;
-    base.hidden_width = options.hidden_width;
-    base.features = given;
+    const Model base = options_model(options, given);
     bool have_best = false;
     size_t chosen = candidates.size();
     double last_seconds = 0.0;

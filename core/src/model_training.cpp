@@ -21,6 +21,13 @@ std::string Model::describe() const {
            std::to_string(hidden_width) + " network, " + (f.empty() ? "no features" : f);
 }
 
+Model options_model(const Options& o, const Features& given) {
+    Model m;
+    m.window = o.window, m.hidden_layers = o.hidden_layers, m.hidden_width = o.hidden_width;
+    m.features = given;
+    return m;
+}
+
 Model model_of(const ModelState& s) {
     Model m;
     m.window = s.window, m.hidden_layers = s.hidden_layers, m.hidden_width = s.hidden_width;

@@ -63,6 +63,10 @@ struct TrainedModel {
     ModelState state;
 };
 
+/// The model the options make with the features `given` (what a fixed preset trains, and
+/// where `auto`'s search starts).
+Model options_model(const Options& options, const Features& given);
+
 /// The model a warm start's state is of.
 Model model_of(const ModelState& state);
 
