@@ -16,6 +16,7 @@ add_library(sspc_core
     src/patch_grid.cpp
     src/record.cpp
     src/report.cpp
+    src/temporal_history.cpp
 )
 add_library(sspc::core ALIAS sspc_core)
 target_include_directories(sspc_core

@@ -24,6 +24,7 @@ add_executable(sspc_core_tests
     test_model_selection.cpp
     test_parameter_network.cpp
     test_patch_grid.cpp
+    test_temporal_history.cpp
     test_warm_start.cpp
 )
 target_link_libraries(sspc_core_tests PRIVATE sspc::core_internals hwy::hwy GTest::gtest_main)

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "quick_options.hpp"
 #include "random_frame.hpp"
 #include "sspc/sspc.hpp"
 
@@ -35,19 +36,6 @@ struct Frame {
         return true;
     }
 };
-
-// Small training settings so each test runs in well under a second.
-Options quick_options() {
-    Options o;
-    o.epochs = 2;
-    o.window = 7;
-    o.patch_size = 32;
-    o.patch_stride = 16;
-    o.batch_size = 4;
-    o.hidden_layers = 2;
-    o.hidden_width = 8;
-    return o;
-}
 
 TEST(CorrectArguments, MissingNoisyImageIsNamed) {
     Frame f(20, 20);

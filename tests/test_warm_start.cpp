@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "quick_options.hpp"
 #include "random_frame.hpp"
 #include "sspc/sspc.hpp"
 
@@ -28,20 +29,6 @@ struct SequenceFrame {
     }
 };
 
-Options quick_options() {
-    Options o;
-    o.epochs = 3;
-    o.warm_start_epochs = 2;
-    o.window = 7;
-    o.patch_size = 32;
-    o.patch_stride = 16;
-    o.batch_size = 4;
-    o.hidden_layers = 2;
-    o.hidden_width = 8;
-    o.deterministic = true;
-    return o;
-}
-
 // Corrects `f`, from `warm` when given; returns the trained state.
 ModelState run(SequenceFrame& f, const Options& o, const ModelState* warm = nullptr,
                Report* report = nullptr) {
@@ -57,7 +44,7 @@ ModelState run(SequenceFrame& f, const Options& o, const ModelState* warm = null
 TEST(ModelState, ACorrectionReturnsItsNetworkAndModel) {
     SequenceFrame f(48, 48, 1);
     Report report;
-    const ModelState s = run(f, quick_options(), nullptr, &report);
+    const ModelState s = run(f, quick_sequence_options(), nullptr, &report);
     ASSERT_FALSE(s.empty());
     EXPECT_EQ(s.describe(), "setting D, window 7, 2x8 network, albedo+normal");
     EXPECT_EQ(s.frames, 1);
@@ -71,7 +58,7 @@ TEST(ModelState, ACorrectionReturnsItsNetworkAndModel) {
 
 TEST(ModelState, BytesReadBackExactly) {
     SequenceFrame f(48, 48, 1);
-    const ModelState s = run(f, quick_options());
+    const ModelState s = run(f, quick_sequence_options());
     const std::string bytes = model_state_bytes(s);
     std::string error;
     const std::optional<ModelState> back = parse_model_state(bytes, &error);
@@ -85,7 +72,7 @@ TEST(ModelState, BytesReadBackExactly) {
 
 TEST(ModelState, DamagedOrForeignBytesAreRefusedWithTheReason) {
     SequenceFrame f(48, 48, 1);
-    const std::string bytes = model_state_bytes(run(f, quick_options()));
+    const std::string bytes = model_state_bytes(run(f, quick_sequence_options()));
     std::string error;
     EXPECT_FALSE(parse_model_state("P3\n1 1\n255\n0 0 0\n", &error));
     EXPECT_NE(error.find("not an sspc model state"), std::string::npos) << error;
@@ -103,7 +90,7 @@ TEST(ModelState, DamagedOrForeignBytesAreRefusedWithTheReason) {
 // output is then the previous run's, bit for bit (the state holds everything inference needs).
 TEST(WarmStart, ZeroEpochsOnTheSameFrameReproduceItsOutput) {
     SequenceFrame f(48, 48, 1);
-    Options o = quick_options();
+    Options o = quick_sequence_options();
     const ModelState s = run(f, o);
     const std::vector<float> first = f.out;
     o.warm_start_epochs = 0;
@@ -120,7 +107,7 @@ TEST(WarmStart, ZeroEpochsOnTheSameFrameReproduceItsOutput) {
 // step count goes on.
 TEST(WarmStart, TheNextFrameStartsFromThePreviousNetwork) {
     SequenceFrame f1(48, 48, 1), f2(48, 48, 2), cold(48, 48, 2);
-    const Options o = quick_options();
+    const Options o = quick_sequence_options();
     Report r1, r2, rc;
     const ModelState s1 = run(f1, o, nullptr, &r1);
     const ModelState s2 = run(f2, o, &s1, &r2);
@@ -138,7 +125,7 @@ TEST(WarmStart, TheNextFrameStartsFromThePreviousNetwork) {
 // bits of the uninterrupted run, with any thread count (deterministic).
 TEST(WarmStart, AResumeFromSavedBytesGivesTheSameBits) {
     SequenceFrame f1(48, 48, 1), f2(48, 48, 2), f3(48, 48, 3);
-    Options o = quick_options();
+    Options o = quick_sequence_options();
     const ModelState s1 = run(f1, o);
     const ModelState s2 = run(f2, o, &s1);
     run(f3, o, &s2);
@@ -155,7 +142,7 @@ TEST(WarmStart, AResumeFromSavedBytesGivesTheSameBits) {
 
 TEST(WarmStart, AStateOfAnotherModelIsRefusedNamingBoth) {
     SequenceFrame f(48, 48, 1);
-    Options o = quick_options();
+    Options o = quick_sequence_options();
     const ModelState s = run(f, o);
     o.window = 9;
     f.inputs.warm_start = &s;
@@ -165,13 +152,13 @@ TEST(WarmStart, AStateOfAnotherModelIsRefusedNamingBoth) {
         << st.message;
     EXPECT_NE(st.message.find("window 9"), std::string::npos) << st.message;
 
-    o = quick_options();
+    o = quick_sequence_options();
     o.setting = Setting::B;
     st = correct(f.dst(), f.inputs, o);
     EXPECT_EQ(st.code, Status::Code::InvalidArgument);
     EXPECT_NE(st.message.find("option setting is B"), std::string::npos) << st.message;
 
-    o = quick_options();
+    o = quick_sequence_options();
     f.inputs.view(Half::A, BufferKind::Normal) = {};
     f.inputs.view(Half::B, BufferKind::Normal) = {};
     st = correct(f.dst(), f.inputs, o);
@@ -190,7 +177,7 @@ TEST(WarmStart, AStateOfAnotherModelIsRefusedNamingBoth) {
 // (here one auto would not pick from its options: window 5, no features) in sample.
 TEST(WarmStart, AutoTrainsTheStatesModelInsteadOfSearching) {
     SequenceFrame f1(64, 64, 1), f2(64, 64, 2);
-    Options plain = quick_options();
+    Options plain = quick_sequence_options();
     plain.window = 5;
     plain.use_albedo = plain.use_normal = false;
     const ModelState s = run(f1, plain);

@@ -20,6 +20,7 @@
 #include "model_training.hpp"
 #include "patch_grid.hpp"
 #include "sspc/sspc.hpp"
+#include "temporal_history.hpp"
 #include "thread_count_scope.hpp"
 
 #ifndef SSPC_VERSION
@@ -72,6 +73,14 @@ Status check_inputs(const MutableImageView& dst, const Inputs& in) {
             if (in.view(h, k).present())
                 if (Status s = check(h, k); !s) return s;
     }
+    if (in.motion.present()) {
+        if (in.motion.width != ref.width || in.motion.height != ref.height)
+            return Status::invalid("motion is " + size_text(in.motion) + " but noisy_a is " +
+                                   size_text(ref));
+        if (in.motion.channels < 2)
+            return Status::invalid("motion needs at least 2 channels (X, Y; has " +
+                                   std::to_string(in.motion.channels) + ")");
+    }
     if (!dst.present()) return Status::invalid("dst is missing");
     if (dst.width != ref.width || dst.height != ref.height)
         return Status::invalid("dst is " + size_text(dst) + " but noisy_a is " + size_text(ref));
@@ -105,6 +114,19 @@ std::array<ImageView, kBufferKinds> used_views(const Inputs& in, Half h, const O
     for (BufferKind k : kAllBufferKinds)
         if (!uses(o, k)) views[size_t(k)] = ImageView{};
     return views;
+}
+
+// Per pixel the mean of the halves' depth (one plane), non-finite depths kept as they are (the
+// history then never matches there); empty when the frame has no depth.
+std::vector<float> mean_depth(const Inputs& in) {
+    const ImageView &a = in.view(Half::A, BufferKind::Depth),
+                    &b = in.view(Half::B, BufferKind::Depth);
+    if (!a.present()) return {};
+    std::vector<float> depth(size_t(a.width) * a.height);
+    for (int y = 0; y < a.height; ++y)
+        for (int x = 0; x < a.width; ++x)
+            depth[size_t(y) * a.width + x] = 0.5f * (a.at(x, y, 0) + b.at(x, y, 0));
+    return depth;
 }
 
 // A half-difference |y_A - y_B| / 2 counts at most this much in the learning rate: one
@@ -148,6 +170,39 @@ double estimate_halves(const Frame& f, const std::vector<float>& ga, const std::
                            [&](float* dst, const HalfFrame& self, const HalfFrame& other, int h) {
                                estimate_error(dst, (h ? gb : ga).data(), self, other, f.relative);
                            });
+}
+
+// Options::temporal_history: blends both corrected halves towards the previous frame's output
+// moved into this frame, per tile as history_weights() chooses, and reports the share taken.
+void blend_history(TrainedModel& trained, const Frame& frame, const MovedHistory& history, int tile,
+                   Report& report) {
+    const int width = frame.width, height = frame.height;
+    const std::vector<float> weights =
+        history_weights(trained.corrected_a.data(), trained.corrected_b.data(), history, frame.a,
+                        frame.b, frame.relative, tile);
+    apply_history(trained.corrected_a.data(), history, width, height, weights, tile);
+    apply_history(trained.corrected_b.data(), history, width, height, weights, tile);
+    const int tiles_x = (width + tile - 1) / tile;
+    double taken = 0.0;
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x)
+            if (history.valid[size_t(y) * width + x])
+                taken += 1.0 - weights[size_t(y / tile) * tiles_x + size_t(x / tile)];
+    report.temporal_history_used = true;
+    report.temporal_history_share = taken / (double(width) * height);
+}
+
+// What the next frame's history starts from: the output `dst` wrote and this frame's depth.
+void keep_history(ModelState& state, const MutableImageView& dst, const std::vector<float>& depth) {
+    const int width = dst.width, height = dst.height;
+    const size_t pixels = size_t(width) * height;
+    state.history_width = width, state.history_height = height;
+    state.history.resize(4 * pixels);
+    for (int c = 0; c < 3; ++c)
+        for (int y = 0; y < height; ++y)
+            for (int x = 0; x < width; ++x)
+                state.history[size_t(c) * pixels + size_t(y) * width + x] = dst.at(x, y, c);
+    std::copy(depth.begin(), depth.end(), state.history.begin() + 3 * std::ptrdiff_t(pixels));
 }
 
 Status run(const MutableImageView& dst, const Inputs& in, const Options& options, Report& report,
@@ -237,10 +292,15 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
                                double(std::min(tile, height - y0));
         }
         report.safety_net_denoised_share = denoised_pixels / (double(width) * height);
-        est.output = estimate_halves(frame, trained.corrected_a, trained.corrected_b);
-    } else {
-        est.output = est.corrected;
     }
+    const std::vector<float> depth = mean_depth(in);
+    if (options.temporal_history && in.warm_start && !in.warm_start->history.empty() &&
+        in.motion.present() && !depth.empty())
+        blend_history(trained, frame, move_history(*in.warm_start, in.motion, depth),
+                      options.safety_tile, report);
+    est.output = options.safety_net || report.temporal_history_used
+                     ? estimate_halves(frame, trained.corrected_a, trained.corrected_b)
+                     : est.corrected;
     est.valid = true;
     timer.lap("estimates");
     if (!run_progress.checkpoint()) return Status::cancelled();  // before writing anything
@@ -253,6 +313,8 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
                 dst.at(x, y, c) =
                     std::max(0.5f * (trained.corrected_a[i] + trained.corrected_b[i]), 0.0f);
             }
+    if (extra.model_state && options.temporal_history && !depth.empty())
+        keep_history(*extra.model_state, dst, depth);
     for (int h = 0; h < 2; ++h) {
         const MutableImageView& view = h ? extra.corrected_b : extra.corrected_a;
         if (!view.present()) continue;
@@ -346,6 +408,13 @@ Status warm_start_options(const Inputs& in, const Options& options, Options& out
                                    " but these options and inputs make " + own.describe() +
                                    ": start from a state of the same model, or from scratch");
     }
+    const ImageView& noisy_a = in.view(Half::A, BufferKind::Noisy);
+    if (!s.history.empty() &&
+        (s.history_width != noisy_a.width || s.history_height != noisy_a.height))
+        return Status::invalid("warm_start holds the output of a " +
+                               std::to_string(s.history_width) + "x" +
+                               std::to_string(s.history_height) + " frame but noisy_a is " +
+                               size_text(noisy_a) + ": start this frame from scratch");
     out = options;
     out.window = s.window, out.hidden_layers = s.hidden_layers, out.hidden_width = s.hidden_width;
     out.use_albedo = s.albedo, out.use_normal = s.normal, out.use_visibility = s.visibility;

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstddef>
 
+#include "temporal_history.hpp"
+
 namespace sspc {
 
 namespace {
@@ -120,32 +122,28 @@ double masked_mean(const std::vector<float>& map, const std::vector<unsigned cha
     return count ? sum / double(count) : 0.0;
 }
 
-// The estimate compares g and z against y_o, the other half's noisy image, so one pixel where
-// y_o has a firefly decides a tile, or the frame: a bright sample both halves happen to share
-// makes a correction that copies it look right, one in y_o alone makes any change look right
-// or wrong by chance. The net therefore reads y_o capped (kTargetCap): it can then no longer
-// see a denoiser that darkened a true highlight, which only makes it keep the denoised image
-// more often, the safe side. Over the frame, the correction is kept only when the estimate says
-// it is better than the denoised image by more than kFrameMargin of its standard error, its
-// noise being y_o's variance (estimated per pixel as (y_h - y_o)^2 / 2): against a denoiser as
-// good as OIDN the tiles' choices are otherwise mostly noise.
-SafetyNet safety_net(const float* corrected_a, const float* corrected_b, const HalfFrame& a,
-                     const HalfFrame& b, const std::vector<float>& relative, int tile) {
+namespace {
+
+// Per tile, the terms of the blend f + alpha (g - f) of the corrected halves g towards
+// fallback images f: sum (y_o - f)(g - f) / d over sum (g - f)^2 / d (the minimiser of its
+// estimated error, up to a constant), and the estimated gain of g over f,
+// sum ((f - y_o)^2 - (g - y_o)^2) / d, with its variance. `fallback(half, c, x, y, i)` gives f
+// (a pixel whose f is g takes no part); y_o is read capped (safety_net() says why).
+struct Terms {
+    double num = 0.0, den = 0.0, gain = 0.0, variance = 0.0;
+    void add(const Terms& t) { num += t.num, den += t.den, gain += t.gain, variance += t.variance; }
+};
+
+template <class Fallback>
+std::vector<Terms> blend_terms(const float* corrected_a, const float* corrected_b,
+                               const HalfFrame& a, const HalfFrame& b,
+                               const std::vector<float>& relative, int tile,
+                               const Fallback& fallback) {
     const int w = a.width(), h = a.height();
     const int tx = (w + tile - 1) / tile, ty = (h + tile - 1) / tile;
     const size_t plane = size_t(w) * h;
     std::vector<float> cap = smoothed_denoised(a, b);
     for (float& d : cap) d = kTargetCap * (d + kCapOffset);
-    // Per pixel and channel of half h, with y_o capped: the terms of the tile's alpha,
-    // sum (y_o - z)(g - z) / d over sum (g - z)^2 / d (the minimiser of the estimated error of
-    // alpha g + (1 - alpha) z, up to a constant), and of the whole frame's estimated gain
-    // sum ((z - y_o)^2 - (g - y_o)^2) / d and its variance.
-    struct Terms {
-        double num = 0.0, den = 0.0, gain = 0.0, variance = 0.0;
-        void add(const Terms& t) {
-            num += t.num, den += t.den, gain += t.gain, variance += t.variance;
-        }
-    };
     auto pixel_terms = [&](int x, int y) {
         Terms t;
         const size_t i = size_t(y) * w + x;
@@ -155,14 +153,14 @@ SafetyNet safety_net(const float* corrected_a, const float* corrected_b, const H
             const float* g = half ? corrected_b : corrected_a;
             const double inv_d = relative[i];
             for (int c = 0; c < 3; ++c) {
-                const double z = self.at(Plane(kDenoisedR + c), x, y)[0];
+                const double f = fallback(half, c, x, y, i);
                 const double yo = std::min(other.at(Plane(kNoisyR + c), x, y)[0], cap[i]);
                 const double yh = std::min(self.at(Plane(kNoisyR + c), x, y)[0], cap[i]);
-                const double gz = g[c * plane + i] - z;
-                t.num += (yo - z) * gz * inv_d;
-                t.den += gz * gz * inv_d;
-                t.gain += gz * (2.0 * yo - g[c * plane + i] - z) * inv_d;
-                t.variance += 2.0 * gz * gz * inv_d * inv_d * (yh - yo) * (yh - yo);
+                const double gf = g[c * plane + i] - f;
+                t.num += (yo - f) * gf * inv_d;
+                t.den += gf * gf * inv_d;
+                t.gain += gf * (2.0 * yo - g[c * plane + i] - f) * inv_d;
+                t.variance += 2.0 * gf * gf * inv_d * inv_d * (yh - yo) * (yh - yo);
             }
         }
         return t;
@@ -175,35 +173,95 @@ SafetyNet safety_net(const float* corrected_a, const float* corrected_b, const H
             for (int x = x0; x < std::min(w, x0 + tile); ++x)
                 tiles[size_t(t)].add(pixel_terms(x, y));
     }
-    Terms frame;  // summed in tile order: the same bits whatever the thread count
-    for (const Terms& t : tiles) frame.add(t);
-    SafetyNet net;
-    net.weights.resize(tiles.size());
-    net.whole_frame_denoised =
-        frame.den > 0.0 && frame.gain <= kFrameMargin * std::sqrt(frame.variance);
-    for (size_t t = 0; t < tiles.size(); ++t)
-        net.weights[t] = net.whole_frame_denoised ? 0.0f
-                         : tiles[t].den > 0.0
-                             ? float(std::clamp(tiles[t].num / tiles[t].den, 0.0, 1.0))
-                             : 1.0f;
-    return net;
+    return tiles;
 }
 
-void apply_safety_net(float* corrected, const HalfFrame& half, const std::vector<float>& weights,
-                      int tile) {
-    const int w = half.width(), h = half.height();
+// alpha per tile from its terms; a tile where g equals f everywhere keeps g (alpha 1).
+std::vector<float> tile_alphas(const std::vector<Terms>& tiles) {
+    std::vector<float> alphas(tiles.size());
+    for (size_t t = 0; t < tiles.size(); ++t)
+        alphas[t] =
+            tiles[t].den > 0.0 ? float(std::clamp(tiles[t].num / tiles[t].den, 0.0, 1.0)) : 1.0f;
+    return alphas;
+}
+
+// Replaces g by f + alpha (g - f) per pixel, alpha its tile's weight (g kept where it is 1).
+template <class Fallback>
+void apply_blend(float* corrected, int w, int h, const std::vector<float>& weights, int tile,
+                 const Fallback& fallback) {
     const int tx = (w + tile - 1) / tile;
     const size_t plane = size_t(w) * h;
 #pragma omp parallel for schedule(static)
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
+            const size_t i = size_t(y) * w + x;
             const float alpha = weights[size_t(y / tile) * tx + size_t(x / tile)];
+            if (alpha == 1.0f) continue;  // g exactly, not f + (g - f) rounded
             for (int c = 0; c < 3; ++c) {
-                float& g = corrected[c * plane + size_t(y) * w + x];
-                const float z = half.at(Plane(kDenoisedR + c), x, y)[0];
-                g = z + alpha * (g - z);
+                float& g = corrected[c * plane + i];
+                const float f = fallback(g, c, x, y, i);
+                g = f + alpha * (g - f);
             }
         }
+}
+
+}  // namespace
+
+// The estimate compares g and z against y_o, the other half's noisy image, so one pixel where
+// y_o has a firefly decides a tile, or the frame: a bright sample both halves happen to share
+// makes a correction that copies it look right, one in y_o alone makes any change look right
+// or wrong by chance. The net therefore reads y_o capped (kTargetCap): it can then no longer
+// see a denoiser that darkened a true highlight, which only makes it keep the denoised image
+// more often, the safe side. Over the frame, the correction is kept only when the estimate says
+// it is better than the denoised image by more than kFrameMargin of its standard error, its
+// noise being y_o's variance (estimated per pixel as (y_h - y_o)^2 / 2): against a denoiser as
+// good as OIDN the tiles' choices are otherwise mostly noise.
+SafetyNet safety_net(const float* corrected_a, const float* corrected_b, const HalfFrame& a,
+                     const HalfFrame& b, const std::vector<float>& relative, int tile) {
+    const std::vector<Terms> tiles = blend_terms(
+        corrected_a, corrected_b, a, b, relative, tile, [&](int half, int c, int x, int y, size_t) {
+            return double((half ? b : a).at(Plane(kDenoisedR + c), x, y)[0]);
+        });
+    Terms frame;  // summed in tile order: the same bits whatever the thread count
+    for (const Terms& t : tiles) frame.add(t);
+    SafetyNet net;
+    net.whole_frame_denoised =
+        frame.den > 0.0 && frame.gain <= kFrameMargin * std::sqrt(frame.variance);
+    net.weights =
+        net.whole_frame_denoised ? std::vector<float>(tiles.size(), 0.0f) : tile_alphas(tiles);
+    return net;
+}
+
+void apply_safety_net(float* corrected, const HalfFrame& half, const std::vector<float>& weights,
+                      int tile) {
+    apply_blend(corrected, half.width(), half.height(), weights, tile,
+                [&](float, int c, int x, int y, size_t) {
+                    return half.at(Plane(kDenoisedR + c), x, y)[0];
+                });
+}
+
+// Unlike the safety net's, the history's choice has no whole-frame rule: both images it
+// chooses between are corrections of this frame's bias, so a tile chosen by chance costs
+// little, while each tile that takes the history averages away some of the correction's noise.
+std::vector<float> history_weights(const float* corrected_a, const float* corrected_b,
+                                   const MovedHistory& history, const HalfFrame& a,
+                                   const HalfFrame& b, const std::vector<float>& relative,
+                                   int tile) {
+    const size_t plane = size_t(a.width()) * a.height();
+    const std::vector<Terms> tiles = blend_terms(
+        corrected_a, corrected_b, a, b, relative, tile, [&](int half, int c, int, int, size_t i) {
+            return double(history.valid[i] ? history.image[c * plane + i]
+                                           : (half ? corrected_b : corrected_a)[c * plane + i]);
+        });
+    return tile_alphas(tiles);
+}
+
+void apply_history(float* corrected, const MovedHistory& history, int width, int height,
+                   const std::vector<float>& weights, int tile) {
+    const size_t plane = size_t(width) * height;
+    apply_blend(corrected, width, height, weights, tile, [&](float g, int c, int, int, size_t i) {
+        return history.valid[i] ? history.image[c * plane + i] : g;
+    });
 }
 
 }  // namespace sspc

@@ -23,6 +23,8 @@
 
 namespace sspc {
 
+struct MovedHistory;  // temporal_history.hpp
+
 /// The estimate's per-pixel weight 1 / (3 (d^2 + 1e-2)) for the frame's halves `a` and `b`
 /// (one plane of the image's size; the same for either order): what every estimate_error()
 /// and safety_net() call of the frame takes as `relative`. Compute it once per frame.
@@ -66,5 +68,19 @@ SafetyNet safety_net(const float* corrected_a, const float* corrected_b, const H
 /// `weights` (SafetyNet::weights).
 void apply_safety_net(float* corrected, const HalfFrame& half, const std::vector<float>& weights,
                       int tile);
+
+/// The temporal history's choice (Options::temporal_history): per tile of `tile`², the
+/// alpha in [0, 1] minimising the estimated error of p + alpha * (g_h - p) summed over both
+/// halves, p the previous frame's output moved into this frame, over the pixels where it is
+/// valid (elsewhere g is kept). Same estimate and cap as safety_net().
+std::vector<float> history_weights(const float* corrected_a, const float* corrected_b,
+                                   const MovedHistory& history, const HalfFrame& a,
+                                   const HalfFrame& b, const std::vector<float>& relative,
+                                   int tile);
+
+/// Replaces `corrected` (3 planes of width × height) by p + alpha * (g - p) where the history
+/// is valid, alpha from `weights` (history_weights()).
+void apply_history(float* corrected, const MovedHistory& history, int width, int height,
+                   const std::vector<float>& weights, int tile);
 
 }  // namespace sspc

@@ -12,7 +12,7 @@ namespace {
 // The format: the magic, then the fields below in order, each in the writing machine's byte
 // order (the order mark says which), then an FNV-1a hash of everything before it, so that a
 // truncated or damaged file is refused instead of loading wrong weights.
-constexpr char kMagic[8] = {'S', 'S', 'P', 'C', 'M', 'S', 'T', '1'};
+constexpr char kMagic[8] = {'S', 'S', 'P', 'C', 'M', 'S', 'T', '2'};
 constexpr std::uint32_t kByteOrderMark = 0x01020304u;
 
 std::uint64_t fnv1a(std::string_view bytes) {
@@ -81,6 +81,9 @@ std::string model_state_bytes(const ModelState& s) {
     w.put(s.parameters);
     w.put(s.adam_m);
     w.put(s.adam_v);
+    w.put(std::int32_t(s.history_width));
+    w.put(std::int32_t(s.history_height));
+    w.put(s.history);
     w.put(fnv1a(w.out));
     return w.out;
 }
@@ -91,7 +94,10 @@ std::optional<ModelState> parse_model_state(std::string_view bytes, std::string*
         return std::nullopt;
     };
     if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
-        return fail("not an sspc model state (no SSPCMST1 header)");
+        return fail(bytes.size() >= sizeof kMagic && bytes.substr(0, 7) == "SSPCMST"
+                        ? "an sspc model state of another version (this is SSPCMST2): save it "
+                          "again with this version"
+                        : "not an sspc model state (no SSPCMST2 header)");
     if (bytes.size() < sizeof kMagic + sizeof kByteOrderMark + sizeof(std::uint64_t))
         return fail("truncated sspc model state");
     Reader r{bytes.substr(sizeof kMagic, bytes.size() - sizeof kMagic - sizeof(std::uint64_t))};
@@ -115,9 +121,15 @@ std::optional<ModelState> parse_model_state(std::string_view bytes, std::string*
     s.parameters = r.get_floats();
     s.adam_m = r.get_floats();
     s.adam_v = r.get_floats();
+    s.history_width = r.get<std::int32_t>();
+    s.history_height = r.get<std::int32_t>();
+    s.history = r.get_floats();
     if (!r.ok || !r.in.empty()) return fail("malformed sspc model state (sizes do not add up)");
     if (s.adam_m.size() != s.parameters.size() || s.adam_v.size() != s.parameters.size())
         return fail("malformed sspc model state (Adam's moments and the weights differ in size)");
+    if (s.history_width < 0 || s.history_height < 0 ||
+        s.history.size() != 4 * size_t(s.history_width) * size_t(s.history_height))
+        return fail("malformed sspc model state (the history's size)");
     return s;
 }
 

@@ -86,6 +86,9 @@ const std::vector<Row>& rows() {
             "result and the estimates are then meaningless)"),
         row("warm_start_epochs", &Options::warm_start_epochs, 0, kNoMax,
             "epochs of a frame that starts from the previous frame's network (animation)"),
+        row("temporal_history", &Options::temporal_history, 0, 0,
+            "in a warm-started frame, blend each tile towards the previous frame's output moved "
+            "along the motion pass where that lowers the estimated error (needs motion, depth)"),
     };
     return kRows;
 }

@@ -59,6 +59,9 @@ Record Report::to_record() const {
                                .set("denoised_share", safety_net_denoised_share)
                                .set("whole_frame_denoised", safety_net_whole_frame))
         .set("warm_start_frames", warm_start_frames)
+        .set("temporal_history", Record::object()
+                                     .set("used", temporal_history_used)
+                                     .set("share", temporal_history_share))
         .set("selection", selection)
         .set("candidates", candidate_list);
 }

@@ -12,8 +12,9 @@
 
 namespace sspc {
 
-/// The network a correction trained, with the model it belongs to. correct() fills one
-/// through ExtraOutputs::model_state and starts from one given as Inputs::warm_start.
+/// The network a correction trained, with the model it belongs to, and the frame's output.
+/// correct() fills one through ExtraOutputs::model_state and starts from one given as
+/// Inputs::warm_start.
 struct ModelState {
     /// The model: the combination function, its window, the network's size and the features
     /// it reads. A warm-started frame uses exactly this model.
@@ -28,6 +29,11 @@ struct ModelState {
     /// Frames this network has been trained on: 1 after a frame trained from scratch, one
     /// more for each warm-started frame.
     int frames = 0;
+    /// The frame's output and depth (4 planes of history_width × history_height: R, G, B, the
+    /// mean of the halves' depth), for the next frame's Options::temporal_history; empty when
+    /// the frame had no depth.
+    int history_width = 0, history_height = 0;
+    std::vector<float> history;
 
     /// False for a default-constructed state (nothing trained).
     bool empty() const { return parameters.empty(); }

@@ -80,6 +80,11 @@ struct Options {
     /// Epochs a frame trains when it starts from the previous frame's network
     /// (Inputs::warm_start), without the warm-up step; the model is then that network's.
     int warm_start_epochs = 5;
+    /// In a warm-started frame whose state holds the previous frame's output (and given a
+    /// motion pass and depth), blend each safety_tile² tile towards that output, moved along
+    /// the motion vectors, where that lowers the estimated error: the correction's own noise
+    /// then no longer flickers from frame to frame.
+    bool temporal_history = true;
     std::string preset = "paper";  ///< the preset these options started from (for reports)
 };
 

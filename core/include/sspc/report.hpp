@@ -81,6 +81,11 @@ struct Report {
     /// Frames the network had been trained on before this one (Inputs::warm_start); 0: it
     /// was trained from scratch.
     int warm_start_frames = 0;
+    /// Options::temporal_history: whether the previous frame's output was used (it needs a
+    /// warm_start holding it, the motion pass and depth), and the share of the output taken
+    /// from it (per pixel, 0 to 1).
+    bool temporal_history_used = false;
+    double temporal_history_share = 0.0;
 
     /// The report as a record (stable keys; the CLI's JSON, Python's dict and Blender's
     /// summary are made from it).

@@ -42,6 +42,11 @@ struct Inputs {
     /// window, network size, features) is the state's, which must match the options' (for
     /// `auto`, whose search it replaces, the setting only) and the buffers given.
     const ModelState* warm_start = nullptr;
+    /// Optional: the frame's motion pass, >= 2 channels (Blender's Vector pass: X and Y, in
+    /// pixels, from each pixel to where it was in the previous frame, Y upwards). With depth
+    /// and a warm_start that holds the previous frame's output, Options::temporal_history
+    /// blends towards that output, moved along these vectors.
+    ImageView motion;
 
     ImageView& view(Half half, BufferKind kind) { return views[size_t(half)][size_t(kind)]; }
     const ImageView& view(Half half, BufferKind kind) const {
