@@ -178,6 +178,15 @@ OPTIONS = {
             "epochs of a frame that starts from the previous frame's network "
             "(animation)"),
     },
+    "temporal_history": {
+        "type": "bool",
+        "min": None,
+        "max": None,
+        "doc": (
+            "in a warm-started frame, blend each tile towards the previous "
+            "frame's output moved along the motion pass where that lowers the"
+            " estimated error (needs motion, depth)"),
+    },
 }
 
 PRESETS = {
@@ -213,6 +222,7 @@ PRESETS = {
             "time_budget": 0.0,
             "allow_dependent_halves": False,
             "warm_start_epochs": 5,
+            "temporal_history": True,
         },
     },
     "balanced": {
@@ -247,6 +257,7 @@ PRESETS = {
             "time_budget": 0.0,
             "allow_dependent_halves": False,
             "warm_start_epochs": 5,
+            "temporal_history": True,
         },
     },
     "paper": {
@@ -282,6 +293,7 @@ PRESETS = {
             "time_budget": 0.0,
             "allow_dependent_halves": False,
             "warm_start_epochs": 5,
+            "temporal_history": True,
         },
     },
     "auto": {
@@ -318,6 +330,7 @@ PRESETS = {
             "time_budget": 0.0,
             "allow_dependent_halves": False,
             "warm_start_epochs": 5,
+            "temporal_history": True,
         },
     },
 }

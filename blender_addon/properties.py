@@ -97,6 +97,12 @@ ENGINE_OPTIONS = {
     "warm_start_epochs": dict(name="Warm Training Passes", soft_max=20,
                               description="Training passes of an animation frame that starts "
                                           "from the frame before (Warm Start)"),
+    "temporal_history": dict(name="Temporal History",
+                             description="In an animation with Warm Start, blend each part of "
+                                         "a frame towards the frame before's result, moved "
+                                         "along the Vector pass (rendered for it; Cycles "
+                                         "writes none with motion blur on), where that is "
+                                         "estimated better: steadier frames"),
     "threads": dict(name="Threads", soft_max=64,
                     description="CPU threads of the correction (0: all cores)"),
 }

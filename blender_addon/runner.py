@@ -192,7 +192,8 @@ class FramesRun(_Run):
                     self._check_kept_seeds()
                 else:
                     seed_render.render_seeds(self.scene, self.view_layers, self.settings,
-                                             self.plan, log=self.log)
+                                             self.plan, log=self.log,
+                                             vector=self._uses_history())
                 self._start_job(self.plan.seed_a, self.plan.seed_b, output,
                                 self._frame_options(frame, output), "frame %d" % frame, sync)
             except BaseException:
@@ -203,6 +204,12 @@ class FramesRun(_Run):
             return RUNNING
         self._complete()
         return FINISHED
+
+    def _uses_history(self):
+        """Whether the frames are warm-started with the temporal history (which needs the
+        Vector pass rendered)."""
+        return (self.settings.warm_start and self.settings.temporal_history and
+                len(self.frames) >= 2)
 
     def _frame_options(self, frame, output):
         """The correction options of `frame`: with Warm Start in a range of frames, it saves
@@ -237,7 +244,8 @@ class FramesRun(_Run):
             self.log("removed %s, left by an interrupted run" % path)
         try:
             seed_render.render_seeds(self.scene, self.view_layers, self.settings, self.plan,
-                                     log=self.log, halves=(self.stage,))
+                                     log=self.log, halves=(self.stage,),
+                                     vector=self._uses_history())
             self.plan.keep_seeds(halves=(self.stage,))
         finally:
             self.plan.cleanup()

@@ -26,11 +26,13 @@ def render_still(scene):
     return bpy.ops.render.render(write_still=True, scene=scene.name)
 
 
-def render_seeds(scene, view_layers, settings, plan, log=None, halves=HALVES):
+def render_seeds(scene, view_layers, settings, plan, log=None, halves=HALVES, vector=False):
     """Renders plan.frame once per half in `halves` (seed A: the scene's seed s, B: s + 1;
     half the samples each) into plan's seed files, with the passes the correction reads on
-    for each of `view_layers`. A farm's render task renders one half; a frame run both.
-    Every changed setting is restored before this returns or raises."""
+    for each of `view_layers`, and with `vector` the Vector pass the temporal history moves
+    the frame before along (unless motion blur is on: Cycles then writes none). A farm's
+    render task renders one half; a frame run both. Every changed setting is restored before
+    this returns or raises."""
     render, cycles = scene.render, scene.cycles
     base_seed = cycles.seed
     with SceneSettings(scene) as s, compositor.user_compositing(scene):
@@ -46,6 +48,8 @@ def render_seeds(scene, view_layers, settings, plan, log=None, halves=HALVES):
             s.set(view_layer.cycles, "denoising_store_passes", True)
             if settings.visibility_pass == "AO":
                 s.set(view_layer, "use_pass_ambient_occlusion", True)
+            if vector and not render.use_motion_blur:
+                s.set(view_layer, "use_pass_vector", True)
         if plan.route.disable_cycles_denoising:
             s.set(cycles, "use_denoising", False)
         for half in halves:

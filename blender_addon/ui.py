@@ -152,6 +152,7 @@ class _PostCorrectionPanel:
         sub = col.column()
         sub.active = s.warm_start
         sub.prop(s, "warm_start_epochs")
+        sub.prop(s, "temporal_history")
         col = layout.column(heading="Result")
         col.prop(s, "load_image")
         col.prop(s, "add_compositor_node")

@@ -26,6 +26,8 @@ const char* expected_shape(ImageKind kind) {
             return "an H x W or H x W x C array";
         case ImageKind::Metric:
             return "an H x W x C array with C >= 3";
+        case ImageKind::Motion:
+            return "an H x W x C array with C >= 2";
     }
     return "";
 }
@@ -38,6 +40,8 @@ bool channels_fit(ImageKind kind, py::ssize_t ndim, py::ssize_t channels) {
             return ndim == 2 || (ndim == 3 && channels >= 1);
         case ImageKind::Metric:
             return ndim == 3 && channels >= 3;
+        case ImageKind::Motion:
+            return ndim == 3 && channels >= 2;
     }
     return false;
 }

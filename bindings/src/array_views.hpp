@@ -17,6 +17,7 @@ enum class ImageKind {
     Colour,  ///< H x W x C, C = 3 or 4 (RGB, alpha ignored): noisy, denoised, albedo, normal
     Scalar,  ///< H x W, or H x W x C with C >= 1 (channel 0 is read): visibility, depth
     Metric,  ///< H x W x C, C >= 3 (the first three channels are compared)
+    Motion,  ///< H x W x C, C >= 2 (X and Y are read): the motion pass
 };
 
 /// One input image: the array (kept alive) and the view of it the core reads.

@@ -25,7 +25,7 @@ constexpr const char* kDoc =
     R"doc(correct(noisy_a, noisy_b, denoised_a, denoised_b, *, albedo_a=None, albedo_b=None,
         normal_a=None, normal_b=None, visibility_a=None, visibility_b=None, depth_a=None,
         depth_b=None, preset="paper", options=None, progress=None, halves=False,
-        warm_start=None, **overrides)
+        warm_start=None, motion=None, **overrides)
     -> (image, report), or (image, report, (corrected_a, corrected_b)) with halves=True
 
 Post-corrects one frame rendered as two independent halves A and B (two seeds, half the
@@ -59,7 +59,10 @@ the images the estimates are about. report["model_state"] is the trained network
 sspc.ModelState); the next frame of an animation given it as warm_start= starts from it and
 trains warm_start_epochs epochs (its model, which must be the options' unless preset "auto",
 replaces the options' window, network size and features; report["warm_start_frames"] says
-how many frames it had seen).
+how many frames it had seen). motion (H x W x C, C >= 2: Blender's Vector pass, X and Y in
+pixels to where each pixel was in the previous frame, Y upwards) with depth and a warm_start
+of a frame that had depth lets temporal_history blend each tile towards the previous frame's
+output moved along it, where the estimate says that is better (report["temporal_history"]).
 
 Raises TypeError for non-arrays and unknown keywords, ValueError for bad shapes, dtypes,
 sizes and option values (the core's message, naming the argument), sspc.Cancelled, and
@@ -113,6 +116,7 @@ py::tuple correct(const py::args& args, const py::kwargs& keywords) {
     const py::object progress = take(kwargs, "progress", py::none());
     const py::object halves_obj = take(kwargs, "halves", py::bool_(false));
     const py::object warm_obj = take(kwargs, "warm_start", py::none());
+    const py::object motion_obj = take(kwargs, "motion", py::none());
     const sspc::ModelState* warm = nullptr;
     if (!warm_obj.is_none()) {
         if (!py::isinstance<sspc::ModelState>(warm_obj))
@@ -140,6 +144,12 @@ py::tuple correct(const py::args& args, const py::kwargs& keywords) {
             in.view(h, k) = input->view();
             if (input->converted()) converted.append(name);
         }
+    std::optional<InputImage> motion;
+    if (!motion_obj.is_none()) {
+        motion.emplace(motion_obj, "motion", ImageKind::Motion);
+        in.motion = motion->view();
+        if (motion->converted()) converted.append("motion");
+    }
     const sspc::ImageView& noisy_a = in.view(Half::A, BufferKind::Noisy);
 
     sspc::MutableImageView dst;

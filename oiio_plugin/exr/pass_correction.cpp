@@ -51,8 +51,7 @@ std::string check_passes(const std::vector<NamedPass>& passes) {
 
 bool correct_passes(const PassImages& a, const PassImages& b, const sspc::Options& options,
                     sspc::Report* report, const sspc::ProgressFn& progress, PassImage& out,
-                    std::string& error, const sspc::ModelState* warm_start,
-                    sspc::ModelState* model_state) {
+                    std::string& error, const AnimationLink& link) {
     const std::vector<NamedPass> passes = named_passes(a, b);
     if (error = check_passes(passes); !error.empty()) return false;
     std::vector<FloatPlanes> planes(passes.size());
@@ -79,9 +78,21 @@ bool correct_passes(const PassImages& a, const PassImages& b, const sspc::Option
     // R, G, B are the first three planes.
     const MutableImageView rgb = MutableImageView::planar(corrected.plane(0), noisy_a.window.width,
                                                           noisy_a.window.height, 3);
-    in.warm_start = warm_start;
+    in.warm_start = link.warm_start;
+    FloatPlanes motion;
+    if (link.motion) {
+        std::vector<int> xy = select_channels(link.motion->channel_names, ChannelRole::Vector);
+        if (xy.empty()) {
+            error = "motion has channels (" + channel_list(link.motion->channel_names) +
+                    ") but needs X, Y";
+            return false;
+        }
+        xy.resize(2);
+        motion = link.motion->select(xy);
+        in.motion = motion.view();
+    }
     sspc::ExtraOutputs extra;
-    extra.model_state = model_state;
+    extra.model_state = link.model_state;
     const sspc::Status status = sspc::correct(rgb, in, options, report, progress, extra);
     if (!status) {
         error = status.code == sspc::Status::Code::Cancelled ? "cancelled" : status.message;

@@ -118,6 +118,47 @@ std::string missing_buffer(const FileRequest& r, const LayerInputs& in) {
     return {};
 }
 
+bool has_pass(const exr::FileParts& file, const std::string& pass) {
+    for (const std::string& c : file.channel_names)
+        if (c.size() > pass.size() && c.compare(0, pass.size(), pass) == 0 && c[pass.size()] == '.')
+            return true;
+    return false;
+}
+
+// The passes options.temporal_history reads besides the model's: seed A's Vector pass and,
+// when the model does not read it anyway, both seeds' depth. Nothing without a Vector pass
+// (Blender writes one only when the view layer's Vector pass is on).
+bool load_history_passes(const FileRequest& r, const std::array<exr::FileParts, 2>& seeds,
+                         std::string_view view_layer, const exr::DataWindow& base,
+                         const std::string& base_name, LayerInputs& in, std::string& error,
+                         const std::function<bool()>& keep_going) {
+    if (!r.options.temporal_history || r.seeds.size() != 2) return true;
+    const std::string prefix = view_layer.empty() ? "" : std::string(view_layer) + ".";
+    const std::string vector = prefix + "Vector", depth = prefix + "Denoising Depth";
+    if (!has_pass(seeds[0], vector)) return true;
+    auto load = [&](Half h, const std::string& pass, exr::PassImage& buf, std::string& source) {
+        if (!exr::load_pass(r.seeds[size_t(h)], pass, r.max_pixels, buf, error, keep_going))
+            return false;
+        source = r.seeds[size_t(h)] + ": " + pass;
+        error = exr::window_mismatch(buf.window, source, base, base_name);
+        return error.empty();
+    };
+    if (!in.has(Half::A, BufferKind::Depth)) {
+        if (!has_pass(seeds[0], depth) || !has_pass(seeds[1], depth)) return true;
+        for (Half h : kBothHalves)
+            if (!load(h, depth, in.buffer(h, BufferKind::Depth),
+                      in.sources[size_t(h)][size_t(BufferKind::Depth)]))
+                return false;
+    }
+    if (!load(Half::A, vector, in.motion, in.motion_source)) return false;
+    if (exr::select_channels(in.motion.channel_names, exr::ChannelRole::Vector).empty()) {
+        error = in.motion_source + " has channels " + exr::channel_list(in.motion.channel_names) +
+                " but the motion needs X, Y";
+        return false;
+    }
+    return true;
+}
+
 }  // namespace
 
 bool load_layer_inputs(const FileRequest& r, const std::array<exr::FileParts, 2>& seeds,
@@ -138,6 +179,8 @@ bool load_layer_inputs(const FileRequest& r, const std::array<exr::FileParts, 2>
         }
     }
     if (error = missing_buffer(r, in); !error.empty()) return false;
+    if (!load_history_passes(r, seeds, view_layer, base, base_name, in, error, keep_going))
+        return false;
     out = std::move(in);
     return true;
 }

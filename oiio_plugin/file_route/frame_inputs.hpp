@@ -22,6 +22,10 @@ struct LayerInputs {
     std::array<std::array<exr::PassImage, kBufferKinds>, 2> buffers;
     std::array<std::array<std::string, kBufferKinds>, 2> sources;  ///< "" when absent
     std::string noisy_pass_in_base;  ///< seed A's noisy pass when it came from seed file A
+    /// Seed A's motion pass (Blender's Vector pass) for options.temporal_history, and where it
+    /// came from ("" when the seed files have none).
+    exr::PassImage motion;
+    std::string motion_source;
 
     /// Whether buffer `kind` of half `half` was loaded.
     bool has(Half half, BufferKind kind) const { return !source(half, kind).empty(); }
@@ -42,8 +46,11 @@ struct LayerInputs {
 /// Loads view layer `view_layer` of both seeds: each buffer the options use from its separate
 /// file when the request names one, else from the seed file (request.seeds, headers
 /// `seeds`) by Blender's rules and the pass overrides. Every buffer must match `base`, the
-/// data window of `base_name`. Returns false with `error` naming the file and the pass at fault, or
-/// with "cancelled" when `keep_going` (optional, asked before each buffer) returned false.
+/// data window of `base_name`. With options.temporal_history and a Vector pass in the seed
+/// files, that pass (seed A's) and the depth of both seeds are read too, depth even when
+/// use_depth is off (the history needs it). Returns false with `error` naming the file and
+/// the pass at fault, or with "cancelled" when `keep_going` (optional, asked before each
+/// buffer) returned false.
 bool load_layer_inputs(const FileRequest& request, const std::array<exr::FileParts, 2>& seeds,
                        std::string_view view_layer, const exr::DataWindow& base,
                        const std::string& base_name, LayerInputs& out, std::string& error,

@@ -401,8 +401,9 @@ std::string correct_layer(Run& run, size_t i) {
     };
     std::string error;
     const sspc::ModelState* warm = run.warm ? run.warm->find(layer) : nullptr;
-    const bool ok = exr::correct_passes(in.half(Half::A), in.half(Half::B), r.options, &o.report,
-                                        progress, o.corrected, error, warm, &o.state);
+    const bool ok = exr::correct_passes(
+        in.half(Half::A), in.half(Half::B), r.options, &o.report, progress, o.corrected, error,
+        {warm, in.motion_source.empty() ? nullptr : &in.motion, &o.state});
     bar.finish();
     if (!ok && !run.cancelled && !interrupt_requested())
         return (layer.empty() ? "" : layer + ": ") + error;
@@ -419,6 +420,23 @@ std::string correct_layer(Run& run, size_t i) {
     if (warm)
         detail(run, layer_label(layer) + ": started from the network of " +
                         std::to_string(warm->frames) + " earlier frame(s): " + warm->describe());
+    if (warm && r.options.temporal_history) {
+        char share[32];
+        std::snprintf(share, sizeof share, "%.0f%%", 100.0 * o.report.temporal_history_share);
+        if (o.report.temporal_history_used)
+            detail(run, layer_label(layer) + ": temporal history: " + share +
+                            " of the output from the frame before, moved along " +
+                            in.motion_source);
+        else
+            note(run, layer_label(layer) + ": no temporal history: " +
+                          (in.motion_source.empty()
+                               ? "the seed files have no Vector pass (turn on the view "
+                                 "layer's Vector pass, with motion blur off)"
+                           : warm->history.empty()
+                               ? "the state of the frame before holds no output (it had no "
+                                 "Vector pass or depth)"
+                               : "this frame has no depth (Denoising Depth)"));
+    }
     if (!r.reference.empty() || !r.preview.empty())
         measure_layer(in, run.references[i], r.reference, run.reference_passes[i], o);
     if (std::string m = run.colour.from_linear(o.corrected); !m.empty())

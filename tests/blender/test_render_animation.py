@@ -3,7 +3,9 @@
 output, each frame after the first warm-started from the correction the frame before saved
 beside its EXR; a second run skips the frames whose output exists (resumable), and renders
 only a missing one, which starts from the saved correction of the frame before it;
-overwrite=True redoes frames (a range of one frame starts from scratch)."""
+overwrite=True redoes frames (a range of one frame starts from scratch). Warm-started frames
+also blend towards the frame before's output (the temporal history, from the Vector pass the
+add-on turns on for the renders)."""
 
 import os
 import sys
@@ -36,6 +38,13 @@ def warm_start_frames():
     return addon.run_summary.last_summary.last_report["view_layers"][0]["warm_start_frames"]
 
 
+def history_used():
+    """Whether the last corrected frame blended towards the frame before's (temporal
+    history: the add-on rendered the Vector pass for it)."""
+    return addon.run_summary.last_summary.last_report["view_layers"][0]["temporal_history"][
+        "used"]
+
+
 def mtimes():
     return [os.stat(p).st_mtime_ns for p in OUTPUTS]
 
@@ -47,6 +56,8 @@ def test_three_frames():
     assert sorted(os.listdir(OUT_DIR)) == sorted(os.path.basename(p) for p in OUTPUTS + STATES), \
         os.listdir(OUT_DIR)
     assert warm_start_frames() == 2  # frame 3 from frame 2's network, which had seen frame 1
+    assert history_used()
+    assert not scene.view_layers[0].use_pass_vector  # turned on for the renders only
     assert renders == [(1, 7), (1, 8), (2, 7), (2, 8), (3, 7), (3, 8)], renders
     summary = addon.run_summary.last_summary
     assert [f for f, _ in summary.written] == [1, 2, 3] and summary.skipped == []
@@ -73,6 +84,7 @@ def test_resumes_missing_frame():
     assert renders == [(2, 7), (2, 8)], renders
     assert os.path.isfile(OUTPUTS[1])
     assert warm_start_frames() == 1  # from frame 1's saved network
+    assert history_used()  # and its saved output
     assert (os.stat(OUTPUTS[0]).st_mtime_ns, os.stat(OUTPUTS[2]).st_mtime_ns) == (first, last)
 
 
@@ -82,6 +94,7 @@ def test_overwrite_and_range():
         {"FINISHED"}
     assert renders == [(3, 7), (3, 8)], renders
     assert warm_start_frames() == 0  # the first frame of its range
+    assert not history_used()
     assert common.leftovers(OUT_DIR) == []
 
 

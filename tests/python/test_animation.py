@@ -150,3 +150,79 @@ def test_a_sequence_with_references_reports_the_temporal_metric(sequence, exampl
     assert expected > 0.0
     assert temporal["corrected"] == pytest.approx(expected, rel=1e-6)
     assert "temporal relMSE from frame 1 to 2" in report["metrics_table"]
+
+
+def with_depth(frame, depth=1.0):
+    height, width = frame["noisy_a"].shape[:2]
+    plane = np.full((height, width), depth, np.float32)
+    return {**frame, "depth_a": plane, "depth_b": plane.copy()}
+
+
+def test_the_motion_pass_lets_a_warm_started_frame_blend_towards_the_frame_before():
+    still = np.zeros((32, 32, 2), np.float32)  # a static scene: nothing moved
+    _, first = run(with_depth(make_frame(seed=1)), deterministic=True)
+    assert first["temporal_history"] == {"used": False, "share": 0.0}
+    state = first["model_state"]
+    image, second = run(with_depth(make_frame(seed=2)), warm_start=state, motion=still,
+                        deterministic=True)
+    assert second["temporal_history"]["used"] and second["temporal_history"]["share"] > 0.0
+    plain, third = run(with_depth(make_frame(seed=2)), warm_start=state, deterministic=True)
+    assert not third["temporal_history"]["used"]  # no motion pass: this frame alone
+    off, _ = run(with_depth(make_frame(seed=2)), warm_start=state, motion=still,
+                 deterministic=True, temporal_history=False)
+    assert np.array_equal(plain, off) and not np.array_equal(image, off)
+    with pytest.raises(ValueError, match=r"motion must be an H x W x C array with C >= 2"):
+        run(with_depth(make_frame(seed=2)), warm_start=state, motion=still[..., 0])
+    with pytest.raises(ValueError, match="motion is 16x32 but noisy_a is 32x32"):
+        run(with_depth(make_frame(seed=2)), warm_start=state, motion=still[:, :16])
+
+
+def add_vector_pass(source, target):
+    """`source` with a zero Vector pass (a static shot) as Blender writes one."""
+    image = oiio.ImageBuf(str(source))
+    spec = image.spec()
+    pixels = image.get_pixels(oiio.FLOAT)
+    names = list(spec.channelnames) + ["ViewLayer.Vector." + c for c in "XYZW"]
+    out_spec = oiio.ImageSpec(spec.width, spec.height, len(names), oiio.FLOAT)
+    out_spec.channelnames = names
+    out = oiio.ImageBuf(out_spec)
+    out.set_pixels(oiio.ROI(), np.concatenate(
+        [pixels, np.zeros(pixels.shape[:2] + (4,), np.float32)], axis=-1))
+    assert out.write(str(target)), out.geterror()
+
+
+def test_a_shot_with_a_vector_pass_uses_the_history_and_resumes_with_the_same_bits(
+        example_data, tmp_path, sspc_cli):
+    for frame in (1, 2, 3):
+        for half in "AB":
+            add_vector_pass(example_data / f"example_{half}.exr",
+                            tmp_path / f"shot_{frame:04d}_{half}.exr")
+    seeds = (tmp_path / "shot_####_A.exr", tmp_path / "shot_####_B.exr")
+    report = sspc.correct_files(*seeds, tmp_path / "out_####.exr", frames="1-3",
+                                save_state=tmp_path / "state_####.sspcstate", **QUICK)
+    history = [f["report"]["view_layers"][0]["temporal_history"] for f in report["frames"]]
+    assert not history[0]["used"] and history[1]["used"] and history[2]["used"]
+    assert history[1]["share"] > 0.0
+    # The state holds the output now: resuming frame 3 gives the whole run's bits.
+    sspc.correct_files(*seeds, tmp_path / "resumed_####.exr", frames="3", threads=1,
+                       warm_start=tmp_path / "state_0002.sspcstate", **QUICK)
+    assert np.array_equal(pixels(tmp_path / "resumed_0003.exr"), pixels(tmp_path / "out_0003.exr"))
+    # The command says what it took; without the history the frame is another image.
+    done = subprocess.run([str(sspc_cli), str(tmp_path / "shot_0003_A.exr"),
+                           str(tmp_path / "shot_0003_B.exr"), "-o", str(tmp_path / "cli.exr"),
+                           "--preset", "fast", "--epochs", "2", "--warm-start-epochs", "1",
+                           "--deterministic", "-v", "--no-temporal-history",
+                           "--warm-start", str(tmp_path / "state_0002.sspcstate")],
+                          check=True, timeout=240, capture_output=True, text=True)
+    assert "temporal history" not in done.stdout + done.stderr
+    assert not np.array_equal(pixels(tmp_path / "cli.exr"), pixels(tmp_path / "out_0003.exr"))
+
+
+def test_without_a_vector_pass_the_command_says_why_there_is_no_history(sequence, sspc_cli):
+    folder, _ = sequence
+    done = subprocess.run([str(sspc_cli), str(folder / "shot_0003_A.exr"),
+                           str(folder / "shot_0003_B.exr"), "-o", str(folder / "nohist.exr"),
+                           "--preset", "fast", "--epochs", "2", "--warm-start-epochs", "1",
+                           "--deterministic", "--warm-start", str(folder / "state_0002.sspcstate")],
+                          check=True, timeout=240, capture_output=True, text=True)
+    assert "no temporal history: the seed files have no Vector pass" in done.stdout + done.stderr

@@ -80,6 +80,9 @@ class Options:
     the estimates are then meaningless)."""
     warm_start_epochs: int
     """Epochs of a frame that starts from the previous frame's network (animation)."""
+    temporal_history: bool
+    """In a warm-started frame, blend each tile towards the previous frame's output moved
+    along the motion pass where that lowers the estimated error (needs motion, depth)."""
     # </generated>
     @property
     def preset(self) -> str:
@@ -116,6 +119,7 @@ class Options:
         time_budget: float = ...,
         allow_dependent_halves: bool = ...,
         warm_start_epochs: int = ...,
+        temporal_history: bool = ...,
         # </generated>
     ) -> None:
         """Options of `preset` with overrides (TypeError: bad name or type; ValueError: bad value)."""
@@ -210,9 +214,11 @@ def correct(
     time_budget: float = ...,
     allow_dependent_halves: bool = ...,
     warm_start_epochs: int = ...,
+    temporal_history: bool = ...,
     # </generated>
     halves: bool = False,
     warm_start: Optional[ModelState] = None,
+    motion: Optional[npt.ArrayLike] = None,
 ) -> Any:
     """Post-corrects one frame from its two halves; returns (H x W x 3 float32, report), and
     with halves=True also the corrected halves (g_A, g_B).
@@ -220,7 +226,8 @@ def correct(
     Colour, albedo and normal arrays are H x W x 3 or 4; visibility and depth H x W or
     H x W x C. float32 is read in place (any strides); float16/float64 are converted. The GIL
     is released; progress(fraction, stage) returning False raises Cancelled.
-    report["model_state"] is the trained network; warm_start= starts from one (animation).
+    report["model_state"] is the trained network; warm_start= starts from one (animation),
+    and with motion= (the Vector pass, H x W x C, C >= 2) and depth its output too.
     """
 
 def correct_files(
@@ -259,6 +266,7 @@ def correct_files(
     time_budget: float = ...,
     allow_dependent_halves: bool = ...,
     warm_start_epochs: int = ...,
+    temporal_history: bool = ...,
     verbose: bool = False,
     quiet: bool = False,
     max_pixels: int = ...,

@@ -23,16 +23,22 @@ struct PassImages {
     const PassImage* operator[](BufferKind kind) const { return by_kind[size_t(kind)]; }
 };
 
+/// What links a frame of an animation to the frame before it; all optional.
+struct AnimationLink {
+    const sspc::ModelState* warm_start = nullptr;  ///< sspc::Inputs::warm_start
+    /// sspc::Inputs::motion: Blender's Vector pass (channels X, Y, ... or the first two).
+    const PassImage* motion = nullptr;
+    sspc::ModelState* model_state = nullptr;  ///< sspc::ExtraOutputs::model_state
+};
+
 /// Corrects the frame whose halves are `a` and `b` (see sspc::correct) into `out`: channels
 /// R, G, B, plus A copied from a.noisy when it has alpha (a channel "A" beside its colour
 /// channels), with a.noisy's data window. Every input must have that window. Returns false
 /// with `error` naming the buffer as sspc::correct names it ("albedo_b is 64x64+0+0 but
 /// noisy_a is 128x128+0+0", "normal_a has channels (X) but needs X, Y, Z (or R, G, B)"), or
-/// "cancelled" when `progress` returned false; `out` is then unchanged. `warm_start` and
-/// `model_state` (optional) are sspc::Inputs::warm_start and sspc::ExtraOutputs::model_state.
+/// "cancelled" when `progress` returned false; `out` is then unchanged.
 bool correct_passes(const PassImages& a, const PassImages& b, const sspc::Options& options,
                     sspc::Report* report, const sspc::ProgressFn& progress, PassImage& out,
-                    std::string& error, const sspc::ModelState* warm_start = nullptr,
-                    sspc::ModelState* model_state = nullptr);
+                    std::string& error, const AnimationLink& link = {});
 
 }  // namespace sspc::exr
