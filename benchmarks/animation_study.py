@@ -7,6 +7,7 @@ of the frame before), at each budget.
 
     PYTHONPATH=build/python /usr/bin/python3 benchmarks/animation_study.py --data DIR \\
         [--frames 1-24] [--budgets 32 128] [--chunk 8] [--out benchmarks/animation_study]
+        [--modes MODE ...] [--save-images DIR]
 
 Errors are measured against the mean of the two reference halves (anim_fFFFF_ref_A/B.exr),
 less that reference's own noise: per pixel, (ref_A - ref_B)^2 / 4 estimates the variance of
@@ -16,12 +17,19 @@ estimates the error against the converged image; the raw figures are in the CSV 
 Temporal relMSE (sspc.metrics.temporal_relmse) is relMSE of the frame-to-frame change,
 pixel by pixel, without motion compensation.
 
-Warm-started modes run --frames in order in one sequence; "chunks of N" restarts from
-scratch every N frames (what a render farm's tasks of N frames do; at the first budget only).
+Warm-started modes run --frames in order in one sequence, without the temporal history
+("warm-started": temporal_history off) or with it ("warm + history": each tile blended towards
+the previous frame's output moved along the Vector pass where the estimate says so; depth and
+the Vector pass are given to every mode, neither is a network input); "chunks of N" restarts
+from scratch every N frames (what a render farm's tasks of N frames do; at the first budget
+only). Since the reference's noise term is the same for every mode at a budget, "temporal less
+OIDN's" is the difference the noise leaves alone (a ratio would not be: at 128 spp the
+reference's noise is most of the raw figure).
 Every mode runs with `deterministic`, so a frame trained from scratch is the independent
 run's (taken from it, not recomputed); the study reruns frames 10-15 of the warm-started
-paper sequence from the state saved after frame 9 and says whether the bits are the full
-run's.
+sequences with the history from the state saved after frame 9 and says whether the bits are
+the full run's. --modes runs some modes only (the ratio to paper's seconds needs "paper").
+
 Writes OUT.csv (one row per budget, mode and frame) and OUT.md (the summary).
 """
 
@@ -38,10 +46,11 @@ import sspc
 
 LAYER = "ViewLayer"
 FEATURES = {"albedo": LAYER + ".Denoising Albedo", "normal": LAYER + ".Denoising Normal"}
+DEPTH = LAYER + ".Denoising Depth"  # for the temporal history (not a network input)
 
 
-def read_layers(path, layers):
-    """{layer: H x W x 3 float32} of the named layers of an EXR."""
+def read_layers(path, layers, channels=3):
+    """{layer: H x W x channels float32} of the named layers of an EXR."""
     import OpenImageIO as oiio
     buf = oiio.ImageBuf(str(path))
     names = list(buf.spec().channelnames)
@@ -50,9 +59,9 @@ def read_layers(path, layers):
         sys.exit("animation_study: cannot read %s: %s" % (path, buf.geterror()))
     out = {}
     for layer in layers:
-        idx = [i for i, n in enumerate(names) if n.rsplit(".", 1)[0] == layer][:3]
-        if len(idx) != 3:
-            sys.exit("animation_study: %s has no %s (R G B)" % (path, layer))
+        idx = [i for i, n in enumerate(names) if n.rsplit(".", 1)[0] == layer][:channels]
+        if len(idx) != channels:
+            sys.exit("animation_study: %s has no %s (%d channels)" % (path, layer, channels))
         out[layer] = np.ascontiguousarray(pixels[:, :, idx])
     return out
 
@@ -63,8 +72,10 @@ class Frame:
     def __init__(self, folder, manifest, frame, budget):
         noisy, oidn = manifest["noisy"], manifest["denoisers"]["oidn"]["pass"]
         layers = [noisy, oidn, *FEATURES.values()]
-        self.halves = [read_layers(folder / ("anim_f%04d_%dspp_%s.exr" % (frame, budget, h)),
-                                   layers) for h in "AB"]
+        files = [folder / ("anim_f%04d_%dspp_%s.exr" % (frame, budget, h)) for h in "AB"]
+        self.halves = [read_layers(f, layers) for f in files]
+        self.depth = [read_layers(f, [DEPTH], 1)[DEPTH] for f in files]
+        self.motion = read_layers(files[0], [manifest["vector"]], 2)[manifest["vector"]]
         self.noisy, self.denoised = noisy, oidn
         ra, rb = (read_layers(folder / ("anim_f%04d_ref_%s.exr" % (frame, h)),
                               [LAYER + ".Combined"])[LAYER + ".Combined"] for h in "AB")
@@ -81,7 +92,8 @@ class Frame:
         features = {"%s_%s" % (k, h): half[layer] for k, layer in FEATURES.items()
                     for h, half in zip("ab", self.halves)}
         return sspc.correct(a[self.noisy], b[self.noisy], a[self.denoised], b[self.denoised],
-                            **features, **kw)
+                            **features, depth_a=self.depth[0], depth_b=self.depth[1],
+                            motion=self.motion, **kw)
 
 
 def weight(ref):
@@ -102,7 +114,7 @@ def errors(x, frame, x_prev=None, prev=None):
     return raw, raw - noise, temporal, temporal - change_noise
 
 
-def run_mode(frames, numbers, mode, preset, warm, chunk, threads, cold=None):
+def run_mode(frames, numbers, mode, preset, warm, chunk, threads, cold=None, options=None):
     """[(image, seconds, report)] of each frame and {frame: state bytes}; warm: each frame
     from the state of the frame before, restarting every `chunk` frames (0: never). A frame
     trained from scratch is the independent run `cold` of the same preset has already made
@@ -118,19 +130,21 @@ def run_mode(frames, numbers, mode, preset, warm, chunk, threads, cold=None):
             continue
         t0 = time.perf_counter()
         image, report = frame.correct(preset=preset, warm_start=state, deterministic=True,
-                                      threads=threads)
+                                      threads=threads, **(options or {}))
         seconds = time.perf_counter() - t0
         state = report["model_state"]
         states[number] = state.to_bytes()
         out.append((image, seconds, report))
-        print("  %-22s frame %3d: %6.2f s%s" % (mode, number, seconds,
-                                                " (warm)" if report["warm_start_frames"] else ""),
-              flush=True)
+        history = report["temporal_history"]
+        print("  %-22s frame %3d: %6.2f s%s%s" % (
+            mode, number, seconds, " (warm)" if report["warm_start_frames"] else "",
+            ", history %.0f%%" % (100 * history["share"]) if history["used"] else ""), flush=True)
     return out, states
 
 
 def rerun_check(frames, numbers, results, states, preset, threads):
-    """Frames 10-15 rerun from the state saved after frame 9: the full run's bits?"""
+    """Frames 10-15 rerun from the state saved after frame 9 (weights, Adam's moments and the
+    frame's output for the history): the full run's bits?"""
     if not {9, 10, 15} <= set(numbers):
         return "not run (needs frames 9-15)"
     state = sspc.ModelState.from_bytes(states[9])
@@ -156,6 +170,43 @@ def cpu_name():
     return "unknown CPU"
 
 
+def study_modes(args):
+    """(name, preset, warm-started, chunk, options) of each mode the study runs."""
+    no_history = {"temporal_history": False}
+    modes = [("paper", "paper", False, 0, {}), ("auto", "auto", False, 0, {}),
+             ("paper, warm-started", "paper", True, 0, no_history),
+             ("auto, warm-started", "auto", True, 0, no_history),
+             ("paper, warm + history", "paper", True, 0, {}),
+             ("auto, warm + history", "auto", True, 0, {})]
+    if args.chunk:
+        modes += [("paper, warm, chunks of %d" % args.chunk, "paper", True, args.chunk, no_history),
+                  ("auto, warm + history, chunks of %d" % args.chunk, "auto", True, args.chunk,
+                   {})]
+    if not args.modes:
+        return modes
+    unknown = set(args.modes) - {m[0] for m in modes}
+    if unknown:
+        sys.exit("animation_study: --modes: no mode %s (have: %s)"
+                 % (", ".join(sorted(unknown)), "; ".join(m[0] for m in modes)))
+    return [m for m in modes if m[0] in args.modes]
+
+
+def frame_rows(budget, mode, per_frame, frames, numbers):
+    """The CSV rows of one mode's frames at one budget."""
+    rows = []
+    for i, (image, seconds, report) in enumerate(per_frame):
+        prev = (per_frame[i - 1][0], frames[i - 1]) if i else (None, None)
+        rel, rel_clean, tem, tem_clean = errors(image, frames[i], *prev)
+        history = report["temporal_history"] if report else {"used": False}
+        rows.append(dict(budget=budget, mode=mode, frame=numbers[i], seconds=seconds,
+                         relmse=rel, relmse_clean=rel_clean, temporal=tem,
+                         temporal_clean=tem_clean,
+                         denoised_share=report["safety_net"]["denoised_share"] if report else "",
+                         warm=report["warm_start_frames"] if report else "",
+                         history_share=history["share"] if history["used"] else ""))
+    return rows
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--data", required=True, help="animation_scene.py's --out folder")
@@ -164,13 +215,13 @@ def main():
     ap.add_argument("--chunk", type=int, default=8, help="frames per farm task (0: no run)")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", default=str(Path(__file__).with_name("animation_study")))
+    ap.add_argument("--modes", nargs="+", metavar="MODE", help="run only these modes")
+    ap.add_argument("--save-images", metavar="DIR",
+                    help="also write each mode's frames there, as BUDGET_MODE.npy (F x H x W x 3)")
     args = ap.parse_args()
     folder = Path(args.data) / "anim"
     manifest = json.loads((folder / "manifest.json").read_text())
-    modes = [("paper", "paper", False, 0), ("auto", "auto", False, 0),
-             ("paper, warm-started", "paper", True, 0), ("auto, warm-started", "auto", True, 0)]
-    if args.chunk:
-        modes.append(("paper, warm, chunks of %d" % args.chunk, "paper", True, args.chunk))
+    modes = study_modes(args)
     rows, notes = [], []
     target = None
     for budget in args.budgets:
@@ -179,27 +230,24 @@ def main():
         frames = [Frame(folder, manifest, f, budget) for f in args.frames]
         results = {m: [(f.image(m), "", None) for f in frames] for m in ("noisy", "oidn")}
         independent = {}
-        for mode, preset, warm, chunk in modes:
+        for mode, preset, warm, chunk, options in modes:
             if chunk and budget != args.budgets[0]:
                 continue  # the chunks' cost is measured at one budget
             results[mode], states = run_mode(frames, args.frames, mode, preset, warm, chunk,
-                                             args.threads, independent.get(preset))
+                                             args.threads, independent.get(preset), options)
             if not warm:
                 independent[preset] = (results[mode], states)
-            if mode == "paper, warm-started":
+            if warm and not chunk and not options:
                 check = rerun_check(frames, args.frames, results[mode], states, preset,
                                     args.threads)
-                notes.append("%d spp: rerun from the saved state: %s" % (budget, check))
+                notes.append("%d spp, %s: rerun from the saved state: %s" % (budget, mode, check))
             target = target or results[mode][0][2]["simd_target"]
         for mode, per_frame in results.items():
-            for i, (image, seconds, report) in enumerate(per_frame):
-                prev = (per_frame[i - 1][0], frames[i - 1]) if i else (None, None)
-                rel, rel_clean, tem, tem_clean = errors(image, frames[i], *prev)
-                share = report["safety_net"]["denoised_share"] if report else ""
-                rows.append(dict(budget=budget, mode=mode, frame=args.frames[i],
-                                 seconds=seconds, relmse=rel, relmse_clean=rel_clean,
-                                 temporal=tem, temporal_clean=tem_clean, denoised_share=share,
-                                 warm=report["warm_start_frames"] if report else ""))
+            if args.save_images:
+                Path(args.save_images).mkdir(parents=True, exist_ok=True)
+                np.save(Path(args.save_images) / ("%d_%s.npy" % (budget, mode.replace(" ", ""))),
+                        np.stack([image for image, _, _ in per_frame]))
+            rows += frame_rows(budget, mode, per_frame, frames, args.frames)
     with open(args.out + ".csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
@@ -225,16 +273,18 @@ def summary(rows, args, target, notes):
         oidn_t = mean([r["temporal_clean"] for r in rs if r["mode"] == "oidn"])
         lines += ["## %d spp" % budget, "",
                   "| mode | s/frame | paper's s / this | relMSE | temporal relMSE | "
-                  "temporal / OIDN's | denoised share |", "|---|---|---|---|---|---|---|"]
+                  "temporal less OIDN's | denoised share | history share |",
+                  "|---|---|---|---|---|---|---|---|"]
         for m in modes:
             mr = [r for r in rs if r["mode"] == m]
             s = mean([r["seconds"] for r in mr])
             t = mean([r["temporal_clean"] for r in mr])
-            lines.append("| %s | %s | %s | %.5f | %.5f | %.2f | %s |" % (
+            share = [r["history_share"] for r in mr if r.get("history_share", "") != ""]
+            lines.append("| %s | %s | %s | %.5f | %.5f | %+.5f | %s | %s |" % (
                 m, "%.2f" % s if s == s else "", "%.1f" % (paper_s / s) if s == s else "",
-                mean([r["relmse_clean"] for r in mr]), t, t / oidn_t,
+                mean([r["relmse_clean"] for r in mr]), t, t - oidn_t,
                 "%.2f" % mean([r["denoised_share"] for r in mr]) if mr[0]["denoised_share"] != ""
-                else ""))
+                else "", "%.2f" % mean(share) if share else ""))
         lines.append("")
     lines += ["- " + n for n in notes]
     return "\n".join(lines) + "\n"
