@@ -82,8 +82,8 @@ struct Options {
     int warm_start_epochs = 5;
     /// In a warm-started frame whose state holds the previous frame's output (and given a
     /// motion pass and depth), blend each safety_tile² tile towards that output, moved along
-    /// the motion vectors, where that lowers the estimated error: the correction's own noise
-    /// then no longer flickers from frame to frame.
+    /// the motion vectors, where that lowers the estimated error: the output then flickers
+    /// less from frame to frame (benchmarks/RESULTS.md, "Animation").
     bool temporal_history = true;
     std::string preset = "paper";  ///< the preset these options started from (for reports)
 };
