@@ -49,7 +49,7 @@ struct Reader {
         const std::uint64_t n = get<std::uint64_t>();
         if (!ok || n > in.size() / sizeof(float)) return ok = false, std::vector<float>{};
         std::vector<float> v(n);
-        std::memcpy(v.data(), in.data(), n * sizeof(float));
+        if (n) std::memcpy(v.data(), in.data(), n * sizeof(float));  // empty: data() may be null
         in.remove_prefix(n * sizeof(float));
         return v;
     }
