@@ -10,6 +10,7 @@
 
 #include "quick_options.hpp"
 #include "random_frame.hpp"
+#include "sequence_correction.hpp"
 #include "sspc/sspc.hpp"
 #include "temporal_history.hpp"
 
@@ -105,18 +106,6 @@ struct StaticFrame {
         return sum / (3.0 * a.width * a.height);
     }
 };
-
-// Corrects `f` with `o`, from `warm` (nullptr: from scratch); returns the state it leaves.
-ModelState correct_frame(StaticFrame& f, const Options& o, const ModelState* warm = nullptr,
-                         Report* report = nullptr) {
-    f.inputs.warm_start = warm;
-    ModelState state;
-    ExtraOutputs extra;
-    extra.model_state = &state;
-    const Status s = correct(f.dst(), f.inputs, o, report, {}, extra);
-    EXPECT_TRUE(s) << s.message;
-    return state;
-}
 
 Options without_history() {
     Options o = quick_sequence_options();

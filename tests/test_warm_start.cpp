@@ -8,6 +8,7 @@
 
 #include "quick_options.hpp"
 #include "random_frame.hpp"
+#include "sequence_correction.hpp"
 #include "sspc/sspc.hpp"
 
 namespace sspc::testing {
@@ -29,22 +30,10 @@ struct SequenceFrame {
     }
 };
 
-// Corrects `f`, from `warm` when given; returns the trained state.
-ModelState run(SequenceFrame& f, const Options& o, const ModelState* warm = nullptr,
-               Report* report = nullptr) {
-    f.inputs.warm_start = warm;
-    ModelState state;
-    ExtraOutputs extra;
-    extra.model_state = &state;
-    const Status s = correct(f.dst(), f.inputs, o, report, {}, extra);
-    EXPECT_TRUE(s) << s.message;
-    return state;
-}
-
 TEST(ModelState, ACorrectionReturnsItsNetworkAndModel) {
     SequenceFrame f(48, 48, 1);
     Report report;
-    const ModelState s = run(f, quick_sequence_options(), nullptr, &report);
+    const ModelState s = correct_frame(f, quick_sequence_options(), nullptr, &report);
     ASSERT_FALSE(s.empty());
     EXPECT_EQ(s.describe(), "setting D, window 7, 2x8 network, albedo+normal");
     EXPECT_EQ(s.frames, 1);
@@ -58,7 +47,7 @@ TEST(ModelState, ACorrectionReturnsItsNetworkAndModel) {
 
 TEST(ModelState, BytesReadBackExactly) {
     SequenceFrame f(48, 48, 1);
-    const ModelState s = run(f, quick_sequence_options());
+    const ModelState s = correct_frame(f, quick_sequence_options());
     const std::string bytes = model_state_bytes(s);
     std::string error;
     const std::optional<ModelState> back = parse_model_state(bytes, &error);
@@ -72,7 +61,7 @@ TEST(ModelState, BytesReadBackExactly) {
 
 TEST(ModelState, DamagedOrForeignBytesAreRefusedWithTheReason) {
     SequenceFrame f(48, 48, 1);
-    const std::string bytes = model_state_bytes(run(f, quick_sequence_options()));
+    const std::string bytes = model_state_bytes(correct_frame(f, quick_sequence_options()));
     std::string error;
     EXPECT_FALSE(parse_model_state("P3\n1 1\n255\n0 0 0\n", &error));
     EXPECT_NE(error.find("not an sspc model state"), std::string::npos) << error;
@@ -91,11 +80,11 @@ TEST(ModelState, DamagedOrForeignBytesAreRefusedWithTheReason) {
 TEST(WarmStart, ZeroEpochsOnTheSameFrameReproduceItsOutput) {
     SequenceFrame f(48, 48, 1);
     Options o = quick_sequence_options();
-    const ModelState s = run(f, o);
+    const ModelState s = correct_frame(f, o);
     const std::vector<float> first = f.out;
     o.warm_start_epochs = 0;
     Report report;
-    const ModelState again = run(f, o, &s, &report);
+    const ModelState again = correct_frame(f, o, &s, &report);
     EXPECT_EQ(f.out, first);
     EXPECT_EQ(again.parameters, s.parameters);
     EXPECT_EQ(report.adam_steps, 0);
@@ -109,9 +98,9 @@ TEST(WarmStart, TheNextFrameStartsFromThePreviousNetwork) {
     SequenceFrame f1(48, 48, 1), f2(48, 48, 2), cold(48, 48, 2);
     const Options o = quick_sequence_options();
     Report r1, r2, rc;
-    const ModelState s1 = run(f1, o, nullptr, &r1);
-    const ModelState s2 = run(f2, o, &s1, &r2);
-    run(cold, o, nullptr, &rc);
+    const ModelState s1 = correct_frame(f1, o, nullptr, &r1);
+    const ModelState s2 = correct_frame(f2, o, &s1, &r2);
+    correct_frame(cold, o, nullptr, &rc);
     ASSERT_EQ(r2.loss_per_epoch.size(), size_t(o.warm_start_epochs));
     EXPECT_LT(r2.loss_per_epoch.front(), rc.loss_per_epoch.front());
     EXPECT_EQ(r2.warmup_loss, 0.0);
@@ -126,16 +115,16 @@ TEST(WarmStart, TheNextFrameStartsFromThePreviousNetwork) {
 TEST(WarmStart, AResumeFromSavedBytesGivesTheSameBits) {
     SequenceFrame f1(48, 48, 1), f2(48, 48, 2), f3(48, 48, 3);
     Options o = quick_sequence_options();
-    const ModelState s1 = run(f1, o);
-    const ModelState s2 = run(f2, o, &s1);
-    run(f3, o, &s2);
+    const ModelState s1 = correct_frame(f1, o);
+    const ModelState s2 = correct_frame(f2, o, &s1);
+    correct_frame(f3, o, &s2);
     const std::vector<float> straight = f3.out;
     const std::optional<ModelState> saved = parse_model_state(model_state_bytes(s2));
     ASSERT_TRUE(saved);
     for (int threads : {1, 2}) {
         o.threads = threads;
         SequenceFrame again(48, 48, 3);
-        run(again, o, &*saved);
+        correct_frame(again, o, &*saved);
         EXPECT_EQ(again.out, straight) << threads << " threads";
     }
 }
@@ -143,7 +132,7 @@ TEST(WarmStart, AResumeFromSavedBytesGivesTheSameBits) {
 TEST(WarmStart, AStateOfAnotherModelIsRefusedNamingBoth) {
     SequenceFrame f(48, 48, 1);
     Options o = quick_sequence_options();
-    const ModelState s = run(f, o);
+    const ModelState s = correct_frame(f, o);
     o.window = 9;
     f.inputs.warm_start = &s;
     Status st = correct(f.dst(), f.inputs, o);
@@ -180,11 +169,11 @@ TEST(WarmStart, AutoTrainsTheStatesModelInsteadOfSearching) {
     Options plain = quick_sequence_options();
     plain.window = 5;
     plain.use_albedo = plain.use_normal = false;
-    const ModelState s = run(f1, plain);
+    const ModelState s = correct_frame(f1, plain);
     Options a = *preset("auto");
     a.patch_size = 32, a.epochs = 2, a.warm_start_epochs = 2, a.threads = 1;
     Report report;
-    const ModelState s2 = run(f2, a, &s, &report);
+    const ModelState s2 = correct_frame(f2, a, &s, &report);
     EXPECT_TRUE(report.candidates.empty());
     EXPECT_EQ(report.options.window, 5);
     EXPECT_FALSE(report.options.use_albedo);
