@@ -3,17 +3,19 @@
 // HWY_DYNAMIC_DISPATCH picks the best one for the CPU at run time.
 //
 // Lanes are consecutive centre pixels of one row, so every neighbour read is one unaligned
-// contiguous load per plane (HalfFrame pre-extends the buffers by the mirror rule). The
-// training variant fuses forward and backward in a single pass over the window: besides the
-// forward sums it accumulates, per bandwidth term j, D_j = sum_i w_i d_ij and
-// M_jk = sum_i w_i d_ij u_ik (u_i = the neighbour's corrected colour), which is all the
-// bandwidth gradient needs once the loss gradient G = dL/dg is known at the end:
-//   dL/db_j = -(1/W) * (sum_k G_k M_jk - (G . g) D_j).
+// contiguous load per plane (HalfFrame pre-extends the buffers by the mirror rule). For one
+// vector of centre pixels the window is visited in passes, each with few live values so
+// that they stay in registers (AVX2 has 16): (1) every neighbour's weight w_i, and in
+// training its distance terms d_ij, into a scratch; (2) the weighted sums that give g;
+// training then, once the loss gradient G = dL/dg is known, (3) s_i = w_i G . (u_i - g),
+// u_i being the neighbour's corrected colour, and (4) the bandwidth gradient
+//   dL/db_j = -(1/W) * sum_i d_ij s_i.
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "combination.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 
+#include <hwy/aligned_allocator.h>
 #include <hwy/contrib/math/math-inl.h>
 #include <hwy/highway.h>
 
@@ -97,9 +99,48 @@ HWY_INLINE void SoftplusSigmoid(D d, V r, V& softplus, V& sigmoid) {
     sigmoid = hn::IfThenElse(hn::Ge(r, hn::Zero(d)), inv, hn::Mul(e, inv));
 }
 
-// Highway's Log for arguments >= 1, which are never subnormal: its variant without the
-// subnormal rescaling saves five operations in the innermost loop.
-HWY_INLINE V LogAtLeastOne(D d, V x) { return hn::impl::Log<D, V, false>(d, x); }
+// The neighbour weight exp(-sum_j b_j t_j) is evaluated in base 2, where the log needs no
+// division and the exp no two-part ln 2: with log2 distances, w = 2^-(b_y log2(1 + |dy|^2)
+// + b_z log2(1 + |dz|^2) + log2(e) (b_a t_a + b_n t_n + b_v t_v)). Both polynomials are
+// least-squares fits for relative error, within 2e-7 of the exact function in float
+// (benchmarks/RESULTS.md, "The combination kernel"); the oracle tests bound the result.
+// They are evaluated by Estrin's scheme (pairs of terms, then pairs of pairs), which has
+// fewer dependent steps than Horner's: the loop is bound by one neighbour's chain of them.
+HWY_INLINE V Pair(D d, float c0, float c1, V x) {
+    return hn::MulAdd(hn::Set(d, c1), x, hn::Set(d, c0));
+}
+
+// log2(x) for finite x >= 1: x = 2^k m with m in [sqrt(1/2), sqrt(2)), and
+// log2(m) = f P(f), f = m - 1 (exact), P of degree 8.
+HWY_INLINE V Log2AtLeastOne(D d, V x) {
+    const hn::RebindToSigned<D> di;
+    const auto bits = hn::BitCast(di, x);
+    const auto k = hn::ShiftRightSame(hn::Sub(bits, hn::Set(di, 0x3f3504f3)), 23);
+    const V f = hn::Sub(hn::BitCast(d, hn::Sub(bits, hn::ShiftLeft<23>(k))), hn::Set(d, 1.0f));
+    const V f2 = hn::Mul(f, f), f4 = hn::Mul(f2, f2);
+    const V p0 = hn::MulAdd(Pair(d, 0.4809107780456543f, -0.3606921136379242f, f), f2,
+                            Pair(d, 1.4426950216293335f, -0.7213475108146667f, f));
+    const V p1 = hn::MulAdd(Pair(d, 0.21611975133419037f, -0.2057081013917923f, f), f2,
+                            Pair(d, 0.2879016697406769f, -0.23919463157653809f, f));
+    const V p = hn::MulAdd(hn::MulAdd(hn::Set(d, 0.12280679494142532f), f4, p1), f4, p0);
+    return hn::MulAdd(f, p, hn::ConvertTo(d, k));
+}
+
+// 2^x for x <= 0: 2^n 2^f with n = round(x), f in [-1/2, 1/2], 2^f a polynomial of
+// degree 6; 0 for x < -126.5 (n = -127 makes the scale's bits 0).
+HWY_INLINE V Exp2NonPositive(D d, V x) {
+    const hn::RebindToSigned<D> di;
+    x = hn::Max(x, hn::Set(d, -127.0f));
+    const V n = hn::Round(x), f = hn::Sub(x, n);
+    const V f2 = hn::Mul(f, f), f4 = hn::Mul(f2, f2);
+    const V p0 = hn::MulAdd(Pair(d, 0.24022646248340607f, 0.05550329014658928f, f), f2,
+                            Pair(d, 1.0f, 0.6931471824645996f, f));
+    const V p1 = hn::MulAdd(hn::Set(d, 0.00015337580407503992f), f2,
+                            Pair(d, 0.009618519805371761f, 0.001339986571110785f, f));
+    const V scale =
+        hn::BitCast(d, hn::ShiftLeft<23>(hn::Add(hn::ConvertTo(di, n), hn::Set(di, 127))));
+    return hn::Mul(hn::MulAdd(p1, f4, p0), scale);
+}
 
 // Loads a parameter plane's lanes at column x; past the row end the lanes are copies.
 HWY_INLINE V LoadLanes(D d, const float* p, int valid) {
@@ -135,6 +176,10 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
     const V zero = hn::Zero(d), one = hn::Set(d, 1.0f);
     const V max_d2 = hn::Set(d, detail::kMaxSquaredDistance);
     double loss = 0.0;
+    // Per neighbour, a record of vectors: w_i (unused without weights), and in training with
+    // weights its distance terms.
+    constexpr int kRecord = kT && kW ? 3 + kWA + kWN + kV : 1;
+    const auto scratch = hwy::AllocateAligned<float>(size_t(side) * side * kRecord * lanes);
 
     for (int x0 = 0; x0 < job.count; x0 += lanes) {
         const int valid = std::min(lanes, job.count - x0);
@@ -198,123 +243,103 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
             if constexpr (kWN) band(L.band_normal, band_n, sp_n, sg_n);
             if constexpr (kV) band(L.band_visibility, band_v, sp_v, sg_v);
         }
+        // The bandwidths of the feature terms in base 2 (the colour terms' logs already are).
+        const V log2e = hn::Set(d, 1.4426950408889634f);
+        const V band2_a = hn::Mul(band_a, log2e), band2_n = hn::Mul(band_n, log2e),
+                band2_v = hn::Mul(band_v, log2e);
         V sp_t, sg_t;
         SoftplusSigmoid(d, raw(L.centre), sp_t, sg_t);
         const V tau = hn::Add(sp_t, hn::Set(d, detail::kCentreFloor));
 
-        // Sums over the window; the centre contributes w_c = tau with zero differences.
+        // Visits the window's neighbours (not the centre) row by row: fn(p, k, rec) with p
+        // the planes at the row's left end, k the column in it, rec the neighbour's record.
+        auto for_each_neighbour = [&](auto&& fn) {
+            float* rec = scratch.get();
+            std::array<const float*, kPlaneCount> p{};
+            for (int dy = -r; dy <= r; ++dy) {
+                for (int q = 0; q < kPlaneCount; ++q)
+                    p[size_t(q)] = h.at(Plane(q), cx - r, cy + dy);
+                for (int k = 0; k < side; ++k) {
+                    if (dy == 0 && k == r) continue;
+                    fn(p, k, rec);
+                    rec += kRecord * lanes;
+                }
+            }
+        };
+        auto diff = [&](const float* plane, int k, V centre) {
+            return hn::Sub(hn::LoadU(d, plane + k), centre);
+        };
+        auto norm2 = [&](const float* p0, const float* p1, const float* p2, int k, V c0, V c1,
+                         V c2) {
+            const V e0 = diff(p0, k, c0), e1 = diff(p1, k, c1), e2 = diff(p2, k, c2);
+            return hn::MulAdd(e2, e2, hn::MulAdd(e1, e1, hn::Mul(e0, e0)));
+        };
+
+        // Pass 1, with weights: every neighbour's w_i (and, training, its distance terms)
+        // into the scratch. No sums here, so the registers hold the exp and log chains.
+        if constexpr (kW)
+            for_each_neighbour([&](const auto& p, int k, float* rec) {
+                // The feature terms first: they do not wait for the logs.
+                V e = zero, ta = zero, tn = zero, tv = zero;  // e in base 2
+                if constexpr (kWA) {
+                    ta = norm2(p[kAlbedoR], p[kAlbedoG], p[kAlbedoB], k, ac0, ac1, ac2);
+                    e = hn::Mul(band2_a, ta);
+                }
+                if constexpr (kWN) {
+                    tn = norm2(p[kNormalX], p[kNormalY], p[kNormalZ], k, nc0, nc1, nc2);
+                    e = hn::MulAdd(band2_n, tn, e);
+                }
+                if constexpr (kV) {
+                    const V dv = diff(p[kVisibility], k, vc);
+                    tv = hn::Mul(dv, dv);
+                    e = hn::MulAdd(band2_v, tv, e);
+                }
+                const V y2 = norm2(p[kNoisyR], p[kNoisyG], p[kNoisyB], k, yc0, yc1, yc2);
+                const V z2 = norm2(p[kDenoisedR], p[kDenoisedG], p[kDenoisedB], k, zc0, zc1, zc2);
+                const V ty = Log2AtLeastOne(d, hn::Add(one, hn::Min(y2, max_d2)));
+                const V tz = Log2AtLeastOne(d, hn::Add(one, hn::Min(z2, max_d2)));
+                e = hn::Add(e, hn::MulAdd(band_z, tz, hn::Mul(band_y, ty)));
+                hn::Store(Exp2NonPositive(d, hn::Neg(e)), d, rec);
+                if constexpr (kT) {
+                    hn::Store(ty, d, rec + lanes), hn::Store(tz, d, rec + 2 * lanes);
+                    int next = 3;
+                    if constexpr (kWA) hn::Store(ta, d, rec + next++ * lanes);
+                    if constexpr (kWN) hn::Store(tn, d, rec + next++ * lanes);
+                    if constexpr (kV) hn::Store(tv, d, rec + next * lanes);
+                }
+            });
+
+        // Pass 2: the weighted sums; the centre contributes w_c = tau with zero differences.
+        // The slope features' sums take a pass of their own, to stay in registers.
         V W = tau;
         V sy0 = hn::Mul(tau, yc0), sy1 = hn::Mul(tau, yc1), sy2 = hn::Mul(tau, yc2);
         V sz0 = zero, sz1 = zero, sz2 = zero, sa0 = zero, sa1 = zero, sa2 = zero;
         V sn0 = zero, sn1 = zero, sn2 = zero;
-        // Training: D_j and M_jk for j in {albedo, normal, visibility, noisy, denoised}.
-        V Da = zero, Dn = zero, Dv = zero, Dy = zero, Dz = zero;
-        V Ma0 = zero, Ma1 = zero, Ma2 = zero, Mn0 = zero, Mn1 = zero, Mn2 = zero;
-        V Mv0 = zero, Mv1 = zero, Mv2 = zero, My0 = zero, My1 = zero, My2 = zero;
-        V Mz0 = zero, Mz1 = zero, Mz2 = zero;
-
-        for (int dy = -r; dy <= r; ++dy) {
-            const int left = cx - r, row = cy + dy;
-            const float* py0 = h.at(kNoisyR, left, row);
-            const float* py1 = h.at(kNoisyG, left, row);
-            const float* py2 = h.at(kNoisyB, left, row);
-            const float* pz0 = h.at(kDenoisedR, left, row);
-            const float* pz1 = h.at(kDenoisedG, left, row);
-            const float* pz2 = h.at(kDenoisedB, left, row);
-            const float *pa0 = nullptr, *pa1 = nullptr, *pa2 = nullptr;
-            const float *pn0 = nullptr, *pn1 = nullptr, *pn2 = nullptr, *pv = nullptr;
-            if constexpr (kA) {
-                pa0 = h.at(kAlbedoR, left, row), pa1 = h.at(kAlbedoG, left, row);
-                pa2 = h.at(kAlbedoB, left, row);
-            }
-            if constexpr (kN) {
-                pn0 = h.at(kNormalX, left, row), pn1 = h.at(kNormalY, left, row);
-                pn2 = h.at(kNormalZ, left, row);
-            }
-            if constexpr (kV) pv = h.at(kVisibility, left, row);
-
-            for (int k = 0; k < side; ++k) {
-                if (dy == 0 && k == r) continue;  // the centre is already in the sums
-                const V yi0 = hn::LoadU(d, py0 + k), yi1 = hn::LoadU(d, py1 + k),
-                        yi2 = hn::LoadU(d, py2 + k);
-                const V dz0 = hn::Sub(hn::LoadU(d, pz0 + k), zc0),
-                        dz1 = hn::Sub(hn::LoadU(d, pz1 + k), zc1),
-                        dz2 = hn::Sub(hn::LoadU(d, pz2 + k), zc2);
-                V da0 = zero, da1 = zero, da2 = zero, dn0 = zero, dn1 = zero, dn2 = zero;
-                if constexpr (kA) {
-                    da0 = hn::Sub(hn::LoadU(d, pa0 + k), ac0);
-                    da1 = hn::Sub(hn::LoadU(d, pa1 + k), ac1);
-                    da2 = hn::Sub(hn::LoadU(d, pa2 + k), ac2);
-                }
-                if constexpr (kN) {
-                    dn0 = hn::Sub(hn::LoadU(d, pn0 + k), nc0);
-                    dn1 = hn::Sub(hn::LoadU(d, pn1 + k), nc1);
-                    dn2 = hn::Sub(hn::LoadU(d, pn2 + k), nc2);
-                }
-                V w = one;
-                V ta = zero, tn = zero, tv = zero, ty = zero, tz = zero;  // distance terms
-                if constexpr (kW) {
-                    const V ey0 = hn::Sub(yi0, yc0), ey1 = hn::Sub(yi1, yc1),
-                            ey2 = hn::Sub(yi2, yc2);
-                    const V y2 = hn::MulAdd(ey2, ey2, hn::MulAdd(ey1, ey1, hn::Mul(ey0, ey0)));
-                    const V z2 = hn::MulAdd(dz2, dz2, hn::MulAdd(dz1, dz1, hn::Mul(dz0, dz0)));
-                    ty = LogAtLeastOne(d, hn::Add(one, hn::Min(y2, max_d2)));
-                    tz = LogAtLeastOne(d, hn::Add(one, hn::Min(z2, max_d2)));
-                    V e = hn::MulAdd(band_z, tz, hn::Mul(band_y, ty));
-                    if constexpr (kWA) {
-                        ta = hn::MulAdd(da2, da2, hn::MulAdd(da1, da1, hn::Mul(da0, da0)));
-                        e = hn::MulAdd(band_a, ta, e);
-                    }
-                    if constexpr (kWN) {
-                        tn = hn::MulAdd(dn2, dn2, hn::MulAdd(dn1, dn1, hn::Mul(dn0, dn0)));
-                        e = hn::MulAdd(band_n, tn, e);
-                    }
-                    if constexpr (kV) {
-                        const V dv = hn::Sub(hn::LoadU(d, pv + k), vc);
-                        tv = hn::Mul(dv, dv);
-                        e = hn::MulAdd(band_v, tv, e);
-                    }
-                    w = hn::Exp(d, hn::Neg(e));
-                }
-                W = hn::Add(W, w);
-                sy0 = hn::MulAdd(w, yi0, sy0), sy1 = hn::MulAdd(w, yi1, sy1),
-                sy2 = hn::MulAdd(w, yi2, sy2);
-                sz0 = hn::MulAdd(w, dz0, sz0), sz1 = hn::MulAdd(w, dz1, sz1),
-                sz2 = hn::MulAdd(w, dz2, sz2);
+        auto weight = [&](const float* rec) { return kW ? hn::Load(d, rec) : one; };
+        for_each_neighbour([&](const auto& p, int k, const float* rec) {
+            const V w = weight(rec);
+            W = hn::Add(W, w);
+            sy0 = hn::MulAdd(w, hn::LoadU(d, p[kNoisyR] + k), sy0);
+            sy1 = hn::MulAdd(w, hn::LoadU(d, p[kNoisyG] + k), sy1);
+            sy2 = hn::MulAdd(w, hn::LoadU(d, p[kNoisyB] + k), sy2);
+            sz0 = hn::MulAdd(w, diff(p[kDenoisedR], k, zc0), sz0);
+            sz1 = hn::MulAdd(w, diff(p[kDenoisedG], k, zc1), sz1);
+            sz2 = hn::MulAdd(w, diff(p[kDenoisedB], k, zc2), sz2);
+        });
+        if constexpr (kSA || kSN)
+            for_each_neighbour([&](const auto& p, int k, const float* rec) {
+                const V w = weight(rec);
                 if constexpr (kSA) {
-                    sa0 = hn::MulAdd(w, da0, sa0), sa1 = hn::MulAdd(w, da1, sa1);
-                    sa2 = hn::MulAdd(w, da2, sa2);
+                    sa0 = hn::MulAdd(w, diff(p[kAlbedoR], k, ac0), sa0);
+                    sa1 = hn::MulAdd(w, diff(p[kAlbedoG], k, ac1), sa1);
+                    sa2 = hn::MulAdd(w, diff(p[kAlbedoB], k, ac2), sa2);
                 }
                 if constexpr (kSN) {
-                    sn0 = hn::MulAdd(w, dn0, sn0), sn1 = hn::MulAdd(w, dn1, sn1);
-                    sn2 = hn::MulAdd(w, dn2, sn2);
+                    sn0 = hn::MulAdd(w, diff(p[kNormalX], k, nc0), sn0);
+                    sn1 = hn::MulAdd(w, diff(p[kNormalY], k, nc1), sn1);
+                    sn2 = hn::MulAdd(w, diff(p[kNormalZ], k, nc2), sn2);
                 }
-                if constexpr (kT && kW) {
-                    // u_i = y_i - beta_z (z_i - z_c) - beta_a (a_i - a_c) - beta_n (n_i - n_c)
-                    V u0 = hn::NegMulAdd(bz0, dz0, yi0), u1 = hn::NegMulAdd(bz1, dz1, yi1),
-                      u2 = hn::NegMulAdd(bz2, dz2, yi2);
-                    if constexpr (kSA) {
-                        u0 = hn::NegMulAdd(ba0, da0, u0), u1 = hn::NegMulAdd(ba1, da1, u1);
-                        u2 = hn::NegMulAdd(ba2, da2, u2);
-                    }
-                    if constexpr (kSN) {
-                        u0 = hn::NegMulAdd(bn0, dn0, u0), u1 = hn::NegMulAdd(bn1, dn1, u1);
-                        u2 = hn::NegMulAdd(bn2, dn2, u2);
-                    }
-                    auto accumulate = [&](V t, V& Dj, V& M0, V& M1, V& M2) {
-                        const V wt = hn::Mul(w, t);
-                        Dj = hn::Add(Dj, wt);
-                        M0 = hn::MulAdd(wt, u0, M0), M1 = hn::MulAdd(wt, u1, M1);
-                        M2 = hn::MulAdd(wt, u2, M2);
-                    };
-                    accumulate(ty, Dy, My0, My1, My2);
-                    accumulate(tz, Dz, Mz0, Mz1, Mz2);
-                    if constexpr (kWA) accumulate(ta, Da, Ma0, Ma1, Ma2);
-                    if constexpr (kWN) accumulate(tn, Dn, Mn0, Mn1, Mn2);
-                    if constexpr (kV) accumulate(tv, Dv, Mv0, Mv1, Mv2);
-                }
-            }
-        }
+            });
 
         const V floor = hn::Set(d, detail::kWeightSumFloor);
         const auto above_floor = hn::Ge(W, floor);
@@ -387,21 +412,59 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
                 slope(L.slope_normal + 2, G2, sn2, bn2);
             }
             if constexpr (kW) {
+                // s_i = w_i G . (u_i - g), u_i = y_i - beta_z (z_i - z_c) - beta_a (a_i - a_c)
+                // - beta_n (n_i - n_c), written over w_i in the scratch.
                 const V Gg = hn::MulAdd(G2, cg2, hn::MulAdd(G1, cg1, hn::Mul(G0, cg0)));
+                const V cz0 = hn::Mul(G0, bz0), cz1 = hn::Mul(G1, bz1), cz2 = hn::Mul(G2, bz2);
+                const V ca0 = hn::Mul(G0, ba0), ca1 = hn::Mul(G1, ba1), ca2 = hn::Mul(G2, ba2);
+                const V cn0 = hn::Mul(G0, bn0), cn1 = hn::Mul(G1, bn1), cn2 = hn::Mul(G2, bn2);
+                float* end = scratch.get();
+                for_each_neighbour([&](const auto& p, int k, float* rec) {
+                    V q = hn::MulAdd(
+                        G2, hn::LoadU(d, p[kNoisyB] + k),
+                        hn::MulAdd(G1, hn::LoadU(d, p[kNoisyG] + k),
+                                   hn::MulAdd(G0, hn::LoadU(d, p[kNoisyR] + k), hn::Neg(Gg))));
+                    q = hn::NegMulAdd(cz0, diff(p[kDenoisedR], k, zc0), q);
+                    q = hn::NegMulAdd(cz1, diff(p[kDenoisedG], k, zc1), q);
+                    q = hn::NegMulAdd(cz2, diff(p[kDenoisedB], k, zc2), q);
+                    if constexpr (kSA) {
+                        q = hn::NegMulAdd(ca0, diff(p[kAlbedoR], k, ac0), q);
+                        q = hn::NegMulAdd(ca1, diff(p[kAlbedoG], k, ac1), q);
+                        q = hn::NegMulAdd(ca2, diff(p[kAlbedoB], k, ac2), q);
+                    }
+                    if constexpr (kSN) {
+                        q = hn::NegMulAdd(cn0, diff(p[kNormalX], k, nc0), q);
+                        q = hn::NegMulAdd(cn1, diff(p[kNormalY], k, nc1), q);
+                        q = hn::NegMulAdd(cn2, diff(p[kNormalZ], k, nc2), q);
+                    }
+                    hn::Store(hn::Mul(hn::Load(d, rec), q), d, rec);
+                    end = rec + kRecord * lanes;
+                });
+                // sum_i d_ij s_i per term j.
+                V Sy = zero, Sz = zero, Sa = zero, Sn = zero, Sv = zero;
+                for (const float* p = scratch.get(); p != end; p += kRecord * lanes) {
+                    const V si = hn::Load(d, p);
+                    Sy = hn::MulAdd(si, hn::Load(d, p + lanes), Sy);
+                    Sz = hn::MulAdd(si, hn::Load(d, p + 2 * lanes), Sz);
+                    int next = 3;
+                    if constexpr (kWA) Sa = hn::MulAdd(si, hn::Load(d, p + next++ * lanes), Sa);
+                    if constexpr (kWN) Sn = hn::MulAdd(si, hn::Load(d, p + next++ * lanes), Sn);
+                    if constexpr (kV) Sv = hn::MulAdd(si, hn::Load(d, p + next * lanes), Sv);
+                }
                 // db/draw = -2 softplus sigmoid b^2
-                auto bandwidth = [&](int channel, V Dj, V M0, V M1, V M2, V b, V sp, V sg) {
-                    const V GM = hn::MulAdd(G2, M2, hn::MulAdd(G1, M1, hn::Mul(G0, M0)));
-                    const V db = hn::Neg(hn::Mul(winv, hn::NegMulAdd(Gg, Dj, GM)));
+                auto bandwidth = [&](int channel, V Sj, V b, V sp, V sg) {
+                    const V db = hn::Neg(hn::Mul(winv, Sj));
                     const V dbdraw =
                         hn::Mul(hn::Mul(hn::Set(d, -2.0f), hn::Mul(sp, sg)), hn::Mul(b, b));
                     store(channel, hn::Mul(db, dbdraw));
                 };
-                bandwidth(L.band_noisy, Dy, My0, My1, My2, band_y, sp_y, sg_y);
-                bandwidth(L.band_denoised, Dz, Mz0, Mz1, Mz2, band_z, sp_z, sg_z);
-                if constexpr (kWA) bandwidth(L.band_albedo, Da, Ma0, Ma1, Ma2, band_a, sp_a, sg_a);
-                if constexpr (kWN) bandwidth(L.band_normal, Dn, Mn0, Mn1, Mn2, band_n, sp_n, sg_n);
-                if constexpr (kV)
-                    bandwidth(L.band_visibility, Dv, Mv0, Mv1, Mv2, band_v, sp_v, sg_v);
+                // The colour terms were stored in base 2: t_j = ln 2 log2(1 + d^2).
+                const V ln2 = hn::Set(d, 0.6931471805599453f);
+                bandwidth(L.band_noisy, hn::Mul(Sy, ln2), band_y, sp_y, sg_y);
+                bandwidth(L.band_denoised, hn::Mul(Sz, ln2), band_z, sp_z, sg_z);
+                if constexpr (kWA) bandwidth(L.band_albedo, Sa, band_a, sp_a, sg_a);
+                if constexpr (kWN) bandwidth(L.band_normal, Sn, band_n, sp_n, sg_n);
+                if constexpr (kV) bandwidth(L.band_visibility, Sv, band_v, sp_v, sg_v);
             }
         }
     }
@@ -525,8 +588,8 @@ double combine_train(float* grad, const HalfFrame& half, const HalfFrame& other,
 }
 
 double combination_flops_per_neighbour(const ParamLayout& l, bool train) {
-    // An FMA counts 2 flops; exp and log count as the ~20 flops of Highway's polynomials.
-    constexpr double kExp = 20, kLog = 20;
+    // An FMA counts 2 flops; exp and log count the arithmetic of their polynomials above.
+    constexpr double kExp = 16, kLog = 20;
     const bool albedo = l.slope_albedo >= 0 || l.band_albedo >= 0;
     const bool normal = l.slope_normal >= 0 || l.band_normal >= 0;
     const int slope_groups = 1 + (l.slope_albedo >= 0) + (l.slope_normal >= 0);
@@ -539,7 +602,7 @@ double combination_flops_per_neighbour(const ParamLayout& l, bool train) {
         if (train) {
             const int terms =
                 2 + (l.band_albedo >= 0) + (l.band_normal >= 0) + (l.band_visibility >= 0);
-            f += 6 * slope_groups + 8 * terms;  // u_i, then w t_j, D_j and M_j per term
+            f += 7 + 9 * slope_groups + 2 * terms;  // s_i = w_i G . (u_i - g), then s_i t_j
         }
     }
     return f;
