@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -45,6 +46,61 @@ TEST(ParameterNetwork, PaperShapeHasTheExpectedParameterCount) {
     // 13*16*9+16 + 7*(16*16*9+16) + 16*15*9+15
     EXPECT_EQ(net.parameter_count(), 1888 + 7 * 2320 + 2175);
     EXPECT_EQ(net.padded_inputs(), 16);
+}
+
+// The network's function written out: 3x3 convolutions with zero padding, bias, ReLU
+// between layers, in double, from the master weights (parameters(): OIHW then bias per
+// layer). The engine computes each layer as oneDNN's backward-data pass with the weights
+// transposed and flipped; this is the forward it must equal.
+std::vector<double> reference_forward(const ParameterNetwork& net, const Batch& b,
+                                      int hidden_layers, int width) {
+    const std::vector<float> p = net.parameters();
+    const size_t plane = size_t(b.h) * b.w;
+    std::vector<double> x(b.input.begin(), b.input.end());
+    int in = net.padded_inputs();
+    size_t at = 0;
+    for (int l = 0; l <= hidden_layers; ++l) {
+        const int out = l == hidden_layers ? net.outputs() : width;
+        const float* w = p.data() + at;
+        const float* bias = w + size_t(out) * in * 9;
+        at += size_t(out) * in * 9 + size_t(out);
+        std::vector<double> y(size_t(b.n) * out * plane);
+        for (int n = 0; n < b.n; ++n)
+            for (int o = 0; o < out; ++o)
+                for (int r = 0; r < b.h; ++r)
+                    for (int c = 0; c < b.w; ++c) {
+                        double s = bias[o];
+                        for (int i = 0; i < in; ++i)
+                            for (int k = 0; k < 9; ++k) {
+                                const int rr = r + k / 3 - 1, cc = c + k % 3 - 1;
+                                if (rr < 0 || rr >= b.h || cc < 0 || cc >= b.w) continue;
+                                s += double(w[(size_t(o) * in + i) * 9 + k]) *
+                                     x[(size_t(n) * in + i) * plane + size_t(rr) * b.w + cc];
+                            }
+                        y[(size_t(n) * out + o) * plane + size_t(r) * b.w + c] =
+                            l < hidden_layers ? std::max(s, 0.0) : s;
+                    }
+        x = std::move(y), in = out;
+    }
+    return x;
+}
+
+TEST(ParameterNetwork, ForwardIsTheConvolutionsWrittenOut) {
+    for (int layers : {0, 1, 3}) {
+        ParameterNetwork net(13, 15, layers, 16, 9);
+        // Non-zero biases, so that their pass is checked too: one Adam step on a gradient.
+        Batch b = make_batch(net, 21);
+        linear_loss(net, b);
+        net.backward(b.weights.data(), false);
+        net.adam_step(0.05f);
+        const std::vector<double> expected = reference_forward(net, b, layers, 16);
+        for (bool training : {true, false}) {
+            const float* out = net.forward(b.input.data(), b.n, b.h, b.w, training);
+            for (size_t i = 0; i < expected.size(); ++i)
+                ASSERT_NEAR(out[i], expected[i], 1e-4 * (1.0 + std::abs(expected[i])))
+                    << layers << " hidden layers, output " << i << (training ? " (training)" : "");
+        }
+    }
 }
 
 TEST(ParameterNetwork, InferenceWithSharedBuffersEqualsTheTrainingForward) {

@@ -6,6 +6,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -35,6 +36,25 @@ tag layout_tag(const memory::desc& desc, const memory::dims& dims) {
     throw std::runtime_error("parameter network: oneDNN chose an unsupported activation layout");
 }
 
+// Adds the bias to an activation (tag t: nchw or channel blocks of 8 or 16) and, for a
+// hidden layer, applies the ReLU; padding channels of the last block stay as they are (0).
+void add_bias(float* data, const memory::dims& dims, tag t, const float* bias, bool relu) {
+    const memory::dim batch = dims[0], channels = dims[1], plane = dims[2] * dims[3];
+    const memory::dim block = t == tag::nChw16c ? 16 : t == tag::nChw8c ? 8 : 1;
+    const memory::dim blocks = (channels + block - 1) / block;
+#pragma omp parallel for collapse(2) schedule(static)
+    for (memory::dim n = 0; n < batch; ++n)
+        for (memory::dim b = 0; b < blocks; ++b) {
+            float* p = data + (n * blocks + b) * plane * block;
+            const memory::dim used = std::min(block, channels - b * block);
+            for (memory::dim i = 0; i < plane; ++i, p += block)
+                for (memory::dim c = 0; c < used; ++c) {
+                    const float v = p[c] + bias[b * block + c];
+                    p[c] = relu ? std::max(v, 0.0f) : v;
+                }
+        }
+}
+
 // The gradient through ReLU, from its output: zero where the unit was off. Written as a
 // select, not a conditional store, so that it vectorises on every target.
 void relu_backward(float* diff, const float* activation, size_t count) {
@@ -58,6 +78,11 @@ struct Plan {
         dnnl::convolution_forward::primitive_desc fwd_pd;
         dnnl::convolution_forward fwd;
         memory src, weights, bias, dst;  // dst: this layer's activation (shared in inference)
+        // The same forward as a backward-data convolution (see plan_for), when oneDNN has a
+        // JIT kernel for it; its weights are the layer's transposed and flipped.
+        dnnl::convolution_backward_data fwd_as_bwd;
+        memory fwd_as_bwd_weights;
+        tag dst_tag = tag::undef;  // dst's layout, for the bias pass
         // training only
         dnnl::convolution_backward_data bwd_data;
         memory bwd_data_weights, diff_src;  // diff_src aliases the previous layer's diff_dst
@@ -89,6 +114,8 @@ struct ParameterNetwork::Impl {
     int logical_inputs = 0;
 
     Plan& plan_for(int batch, int height, int width, bool training);
+    void forward_as_backward_data(Plan::Step& s, const Layer& layer,
+                                  const dnnl::primitive_attr& attr, size_t& scratchpad_bytes);
     memory::desc first_layer_source(int batch, int height, int width);
     void upload_weights(Plan& plan);
     void reorder(memory from, memory to) { dnnl::reorder(from, to).execute(stream, from, to); }
@@ -137,6 +164,17 @@ long long ParameterNetwork::parameter_count() const {
     for (const Layer& l : impl_->layers) n += (long long)(l.weights.size() + l.bias.size());
     const Layer& first = impl_->layers.front();
     return n - 9LL * first.out * (first.in - impl_->logical_inputs);
+}
+
+double ParameterNetwork::inference_bytes_per_pixel(int batch) const {
+    const auto blocked = [](int channels) { return (channels + 15) / 16 * 16; };
+    const Layer &first = impl_->layers.front(), &last = impl_->layers.back();
+    int hidden = 0;
+    for (size_t l = 0; l + 1 < impl_->layers.size(); ++l)
+        hidden = std::max(hidden, blocked(impl_->layers[l].out));
+    const int activations = impl_->layers.size() > 2 ? 2 : int(impl_->layers.size()) - 1;
+    const double floats = 2.0 * first.in + activations * hidden + blocked(last.out) + last.out;
+    return floats * sizeof(float) * batch;
 }
 
 double ParameterNetwork::macs_per_pixel() const {
@@ -254,10 +292,52 @@ memory::desc ParameterNetwork::Impl::first_layer_source(int batch, int height, i
     return memory::desc(dims, dt::f32, tag::nchw);
 }
 
+// A 3x3 convolution with stride 1 and padding 1 is the backward-data pass of the one whose
+// weights are its own with input and output channels swapped and the kernel flipped:
+// out[o](p) = sum_i,k W[o][i][k] in[i](p + k - 1) = sum_i,k W'[i][o][2 - k] in[i](p - (2 - k)
+// + 1). For our 16-channel layers oneDNN's backward-data kernels run far closer to the
+// peak than its forward ones (benchmarks/RESULTS.md, "The network"); bias and ReLU then
+// take one pass of their own. Left empty where that primitive would not be a JIT kernel
+// or would want other layouts.
+void ParameterNetwork::Impl::forward_as_backward_data(Plan::Step& s, const Layer& layer,
+                                                      const dnnl::primitive_attr& attr,
+                                                      size_t& scratchpad_bytes) {
+    using namespace dnnl;
+    const memory::desc src = s.fwd_pd.src_desc(), dst = s.fwd_pd.dst_desc();
+    const memory::dims flipped_dims = {layer.in, layer.out, 3, 3}, one = {1, 1};
+    const memory::desc weights_any(flipped_dims, dt::f32, tag::any);
+    try {
+        for (tag t : {tag::nchw, tag::nChw8c, tag::nChw16c})
+            if (memory::desc(dst.dims(), dt::f32, t) == dst) s.dst_tag = t;
+        if (s.dst_tag == tag::undef) return;
+        const auto hint = convolution_forward::primitive_desc(
+            convolution_forward::desc(prop_kind::forward_training, algorithm::convolution_direct,
+                                      dst, weights_any, src, one, one, one),
+            engine);
+        const auto pd = convolution_backward_data::primitive_desc(
+            convolution_backward_data::desc(algorithm::convolution_direct, dst, weights_any, src,
+                                            one, one, one),
+            attr, engine, hint);
+        if (std::string(pd.impl_info_str()).rfind("ref", 0) == 0 || pd.diff_src_desc() != dst ||
+            pd.diff_dst_desc() != src)
+            return;
+        s.fwd_as_bwd = convolution_backward_data(pd);
+        s.fwd_as_bwd_weights = memory(pd.weights_desc(), engine);
+        scratchpad_bytes = std::max(scratchpad_bytes, pd.scratchpad_desc().get_size());
+    } catch (const dnnl::error&) {
+        // no such primitive for this shape: the layer keeps its forward primitive
+    }
+}
+
 Plan& ParameterNetwork::Impl::plan_for(int batch, int height, int width, bool training) {
     const auto key = std::make_tuple(batch, height, width, training);
     auto found = plans.find(key);
     if (found != plans.end()) return found->second;
+    // Inference plans hold a whole pass's activations: keep only the newest (slabs of a
+    // large frame come in up to three heights, and each frame is inferred once or per epoch).
+    if (!training)
+        for (auto it = plans.begin(); it != plans.end();)
+            it = std::get<3>(it->first) ? std::next(it) : plans.erase(it);
 
     using namespace dnnl;
     Plan plan;
@@ -307,6 +387,7 @@ Plan& ParameterNetwork::Impl::plan_for(int batch, int height, int width, bool tr
         const bool reuse =
             !training && l >= 2 && plan.steps[l - 2].dst.get_desc() == s.fwd_pd.dst_desc();
         s.dst = reuse ? plan.steps[l - 2].dst : memory(s.fwd_pd.dst_desc(), engine);
+        forward_as_backward_data(s, layer, own_scratchpad, scratchpad_bytes);
 
         if (training) {
             const memory::desc dst_desc = s.fwd_pd.dst_desc();
@@ -383,6 +464,17 @@ void ParameterNetwork::Impl::upload_weights(Plan& plan) {
         Plan::Step& s = plan.steps[l];
         memory master({layer.weight_dims(), dt::f32, tag::oihw}, engine, layer.weights.data());
         reorder(master, s.weights);
+        if (s.fwd_as_bwd) {  // W'[i][o][8 - k] = W[o][i][k]
+            std::vector<float> flipped(layer.weights.size());
+            for (int o = 0; o < layer.out; ++o)
+                for (int i = 0; i < layer.in; ++i)
+                    for (int k = 0; k < 9; ++k)
+                        flipped[(size_t(i) * layer.out + o) * 9 + size_t(8 - k)] =
+                            layer.weights[(size_t(o) * layer.in + i) * 9 + size_t(k)];
+            memory plain({{layer.in, layer.out, 3, 3}, dt::f32, tag::oihw}, engine, flipped.data());
+            reorder(plain, s.fwd_as_bwd_weights);
+            stream.wait();  // `flipped` dies here
+        }
         std::copy(layer.bias.begin(), layer.bias.end(),
                   static_cast<float*>(s.bias.get_data_handle()));
         if (plan.training && l > 0) reorder(master, s.bwd_data_weights);
@@ -399,12 +491,24 @@ const float* ParameterNetwork::forward(const float* input, int batch, int height
     plan.user_input.set_data_handle(const_cast<float*>(input));
     if (plan.steps[0].src != plan.user_input) m.reorder(plan.user_input, plan.steps[0].src);
     if (between_layers && !between_layers()) return nullptr;  // the input's reorder and plan
-    for (Plan::Step& s : plan.steps) {
-        s.fwd.execute(m.stream, {{DNNL_ARG_SRC, s.src},
-                                 {DNNL_ARG_WEIGHTS, s.weights},
-                                 {DNNL_ARG_BIAS, s.bias},
-                                 {DNNL_ARG_DST, s.dst},
-                                 {DNNL_ARG_SCRATCHPAD, plan.scratchpad}});
+    for (size_t l = 0; l < plan.steps.size(); ++l) {
+        Plan::Step& s = plan.steps[l];
+        if (s.fwd_as_bwd) {
+            s.fwd_as_bwd.execute(m.stream, {{DNNL_ARG_DIFF_DST, s.src},
+                                            {DNNL_ARG_WEIGHTS, s.fwd_as_bwd_weights},
+                                            {DNNL_ARG_DIFF_SRC, s.dst},
+                                            {DNNL_ARG_SCRATCHPAD, plan.scratchpad}});
+            m.stream.wait();
+            add_bias(static_cast<float*>(s.dst.get_data_handle()), s.dst.get_desc().dims(),
+                     s.dst_tag, static_cast<const float*>(s.bias.get_data_handle()),
+                     l + 1 < plan.steps.size());
+        } else {
+            s.fwd.execute(m.stream, {{DNNL_ARG_SRC, s.src},
+                                     {DNNL_ARG_WEIGHTS, s.weights},
+                                     {DNNL_ARG_BIAS, s.bias},
+                                     {DNNL_ARG_DST, s.dst},
+                                     {DNNL_ARG_SCRATCHPAD, plan.scratchpad}});
+        }
         if (between_layers) {
             m.stream.wait();
             if (!between_layers()) return nullptr;

@@ -47,6 +47,9 @@ class ParameterNetwork {
     /// Channels per image that forward() reads: inputs() rounded up to 16 (zeros after).
     int padded_inputs() const;
     int outputs() const;
+    /// Bytes per pixel that an inference forward() of `batch` images allocates (the input,
+    /// its blocked copy, the activations it alternates between, the outputs).
+    double inference_bytes_per_pixel(int batch) const;
     /// Multiply-adds per pixel of one forward pass, padding excluded (for FLOP counts).
     double macs_per_pixel() const;
 
