@@ -44,7 +44,7 @@ FIELDS = ["mode", "preset", "width", "height", "pixels", "threads", "repeat", "s
           "patch_size", "patch_stride", "batch_size", "hidden_layers", "hidden_width",
           "omp_wait_policy"]
 OPTION_FIELDS = ("window", "patch_size", "patch_stride", "batch_size", "hidden_layers",
-                 "hidden_width")
+                 "hidden_width", "memory_budget")
 
 
 def load_trade():
@@ -120,7 +120,8 @@ def run_one(job):
         "training_s": sum(v for k, v in t.items() if k.startswith("training")),
         "inference_s": sum(v for k, v in t.items() if k.startswith("inference")),
         "report": {k: report.get(k) for k in ("options", "adam_steps", "network_inputs",
-                                              "network_outputs", "threads", "features")}}))
+                                              "network_outputs", "threads", "features",
+                                              "inference_slabs", "peak_memory_bytes")}}))
 
 
 # ---- the engine's buffers, counted from core/src (correct.cpp, half_frame.cpp,
@@ -140,13 +141,17 @@ def patch_domain(width, height, size, stride, margin):
     return x1 - x0 + 2 * margin, y1 - y0 + 2 * margin
 
 
-def analytic_bytes(width, height, opts, planes, net_inputs, net_outputs):
+def analytic_bytes(width, height, opts, planes, net_inputs, net_outputs, slabs=1):
     """{component: bytes} alive at correct()'s peak (the end of inference), float32 = 4 B.
 
     Activations are counted padded to 16 channels (oneDNN's nChw16c/nChw8c blocks for 16 and
     15 channels); oneDNN scratchpads, JIT code, weights and Adam state are left out (small).
+    The network infers `slabs` slabs of rows (the report's inference_slabs), each reaching
+    one row per convolution past it on either side.
     """
     f, px = 4, width * height
+    reach = min(height, -(-height // slabs) + 2 * (opts["hidden_layers"] + 1))
+    inferred = width * reach  # pixels of one inference pass
     pad_in = -(-net_inputs // 16) * 16
     pad = lambda c: -(-c // 16) * 16
     L, wid, p = opts["hidden_layers"], opts["hidden_width"], opts["patch_size"]
@@ -163,21 +168,22 @@ def analytic_bytes(width, height, opts, planes, net_inputs, net_outputs):
                                           + 2 * net_outputs),   # user output, trainer grad
         # inference on the whole frame, 2 images at once: input, blocked source, two hidden
         # activations (the plan alternates between them) and the last layer's, the NCHW output
-        "inference input": 2 * px * pad_in * f,
-        "inference blocked source": 2 * px * pad_in * f,
-        "inference activations": 2 * px * (min(L, 2) * pad(wid) + pad(net_outputs)) * f,
-        "inference output": 2 * px * net_outputs * f,
-        # infer_parameters() returns a copy of it, made while the plan's is still alive
-        "inference output copy": 2 * px * net_outputs * f,
+        "inference input": 2 * inferred * pad_in * f,
+        "inference blocked source": 2 * inferred * pad_in * f,
+        "inference activations": 2 * inferred * (min(L, 2) * pad(wid) + pad(net_outputs)) * f,
+        "inference output": 2 * inferred * net_outputs * f,
+        "inference output copy": 2 * inferred * net_outputs * f,
         "combination outputs": 2 * 3 * px * f,   # ga, gb
         "python result": 3 * px * f,            # the returned H x W x 3 array
     }
 
 
 def analytic_per_pixel(opts, planes, net_inputs, net_outputs):
-    """The per-pixel slope of analytic_bytes for a large frame (domain overhang -> 0)."""
-    big = analytic_bytes(8192, 8192, opts, planes, net_inputs, net_outputs)
-    small = analytic_bytes(4096, 4096, opts, planes, net_inputs, net_outputs)
+    """The per-pixel slope of analytic_bytes for a large frame (domain overhang -> 0): with a
+    memory budget, slabs of a fixed height (here 64 rows) whatever the frame's."""
+    slabs = lambda n: n // 64 if opts.get("memory_budget", 0) > 0 else 1
+    big = analytic_bytes(8192, 8192, opts, planes, net_inputs, net_outputs, slabs(8192))
+    small = analytic_bytes(4096, 4096, opts, planes, net_inputs, net_outputs, slabs(4096))
     return (sum(big.values()) - sum(small.values())) / (8192 * 8192 - 4096 * 4096)
 
 
@@ -217,7 +223,8 @@ def measure(mode, preset, size, threads, repeat, args, frame):
     opts = rep["options"]
     planes = 6 + 3 * ("albedo" in rep["features"]) + 3 * ("normal" in rep["features"]) + \
         ("visibility" in rep["features"]) + ("depth" in rep["features"])
-    parts = analytic_bytes(w, h, opts, planes, rep["network_inputs"], rep["network_outputs"])
+    parts = analytic_bytes(w, h, opts, planes, rep["network_inputs"], rep["network_outputs"],
+                           rep.get("inference_slabs") or 1)
     px = w * h
     growth = (res["hwm_kib"] - res["rss_before_kib"]) * 1024.0
     cpu = res["cpu_user_s"] + res["cpu_sys_s"]
@@ -236,12 +243,15 @@ def measure(mode, preset, size, threads, repeat, args, frame):
            "adam_steps": rep["adam_steps"], "load_start": load_start, "load_end": loadavg(),
            "training_s": res["training_s"], "inference_s": res["inference_s"],
            "planes": planes, "net_inputs": rep["network_inputs"],
+           "inference_slabs": rep.get("inference_slabs") or 1,
+           "process_peak_mib": (rep.get("peak_memory_bytes") or 0) / 2**20,
            "net_outputs": rep["network_outputs"], **{k: opts[k] for k in OPTION_FIELDS},
            "omp_wait_policy": os.environ.get("OMP_WAIT_POLICY", ""),
            "_parts": parts}
     print(f"[{mode}] {preset} {w}x{h} threads={row['threads']}: wall {row['wall_s']:.2f} s, "
           f"CPU {cpu:.2f} s ({row['cpu_s_per_mpix']:.1f} CPU s/Mpx), +{row['peak_growth_mib']:.0f}"
-          f" MiB ({row['bytes_per_pixel']:.0f} B/px; counted {row['analytic_mib']:.0f} MiB), "
+          f" MiB ({row['bytes_per_pixel']:.0f} B/px; counted {row['analytic_mib']:.0f} MiB; "
+          f"{row['inference_slabs']} slabs; process peak {row['process_peak_mib']:.0f} MiB), "
           f"load {load_start} -> {row['load_end']}", flush=True)
     return row
 
@@ -258,9 +268,10 @@ def read_csv(path):
                     r[k] = int(v)
                 except ValueError:
                     r[k] = float(v) if v not in ("", None) else ""
-            opts = {k: r[k] for k in OPTION_FIELDS}
+            opts = {k: r.get(k, 0) for k in OPTION_FIELDS}  # runs before memory_budget: 0
             r["_parts"] = analytic_bytes(r["width"], r["height"], opts, r["planes"],
-                                         r["net_inputs"], r["net_outputs"])
+                                         r["net_inputs"], r["net_outputs"],
+                                         r.get("inference_slabs") or 1)
             r["analytic_mib"] = sum(r["_parts"].values()) / 2**20
             r["analytic_constant_mib"] = r["_parts"]["training plan"] / 2**20
             r["analytic_bytes_per_pixel"] = analytic_per_pixel(opts, r["planes"], r["net_inputs"],

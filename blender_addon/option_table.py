@@ -187,6 +187,15 @@ OPTIONS = {
             "frame's output moved along the motion pass where that lowers the"
             " estimated error (needs motion, depth)"),
     },
+    "memory_budget": {
+        "type": "int",
+        "min": 0,
+        "max": None,
+        "doc": (
+            "MiB the correction may allocate beyond its inputs; the network "
+            "infers large frames in slabs of rows to stay within it (0: the "
+            "whole frame at once)"),
+    },
 }
 
 PRESETS = {
@@ -223,6 +232,7 @@ PRESETS = {
             "allow_dependent_halves": False,
             "warm_start_epochs": 5,
             "temporal_history": True,
+            "memory_budget": 2048,
         },
     },
     "balanced": {
@@ -258,6 +268,7 @@ PRESETS = {
             "allow_dependent_halves": False,
             "warm_start_epochs": 5,
             "temporal_history": True,
+            "memory_budget": 2048,
         },
     },
     "paper": {
@@ -294,6 +305,7 @@ PRESETS = {
             "allow_dependent_halves": False,
             "warm_start_epochs": 5,
             "temporal_history": True,
+            "memory_budget": 2048,
         },
     },
     "auto": {
@@ -331,6 +343,7 @@ PRESETS = {
             "allow_dependent_halves": False,
             "warm_start_epochs": 5,
             "temporal_history": True,
+            "memory_budget": 2048,
         },
     },
 }

@@ -105,6 +105,10 @@ ENGINE_OPTIONS = {
                                          "estimated better: steadier frames"),
     "threads": dict(name="Threads", soft_max=64,
                     description="CPU threads of the correction (0: all cores)"),
+    "memory_budget": dict(name="Memory Budget", soft_max=65536,
+                          description="MiB the correction may use beside the render's passes; "
+                                      "large frames are corrected in strips to stay within "
+                                      "it (0: no limit)"),
 }
 TUNING_OPTIONS = ("epochs", "window", "setting")
 

@@ -160,6 +160,7 @@ class _PostCorrectionPanel:
         layout.separator()
         col = layout.column()
         col.prop(s, "threads")
+        col.prop(s, "memory_budget")
         col.prop(s, "seed")
 
         # What will happen: the denoiser route, the output file, the module.

@@ -238,6 +238,30 @@ TEST(CorrectDeterminism, DeterministicOptionGivesTheSameBitsForAnyThreadCount) {
     EXPECT_EQ(results[0], results[2]);
 }
 
+// A budget too small for the frame's buffers gives slabs of the fewest rows (32): here 5
+// of a 150-row frame, each with its convolutions' halo, and exactly one pass's output, for
+// the in-sample inference and the held-out one that the safety net and `auto` use.
+TEST(CorrectMemory, InferenceInSlabsGivesTheBitsOfOnePass) {
+    Frame f(40, 150);
+    for (bool held_out : {false, true}) {
+        SCOPED_TRACE(held_out ? "held out" : "in sample");
+        Options o = quick_options();
+        o.held_out = o.safety_net = held_out;
+        o.memory_budget = 0;
+        Report whole;
+        ASSERT_TRUE(correct(f.dst(), f.inputs, o, &whole));
+        EXPECT_EQ(whole.inference_slabs, 1);
+        const std::vector<float> one_pass = f.out;
+        o.memory_budget = 1;
+        Report slabs;
+        ASSERT_TRUE(correct(f.dst(), f.inputs, o, &slabs));
+        EXPECT_EQ(slabs.inference_slabs, 5);
+        EXPECT_EQ(f.out, one_pass);
+        EXPECT_GT(slabs.peak_memory_bytes, 0);
+        EXPECT_EQ(slabs.estimates.corrected, whole.estimates.corrected);
+    }
+}
+
 TEST(CorrectDeterminism, DifferentSeedsGiveDifferentNetworks) {
     Frame f(40, 33);
     Options o = quick_options();

@@ -7,7 +7,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
+#include <fstream>
 #include <new>
 #include <numeric>
 #include <optional>
@@ -205,6 +207,15 @@ void keep_history(ModelState& state, const MutableImageView& dst, const std::vec
     std::copy(depth.begin(), depth.end(), state.history.begin() + 3 * std::ptrdiff_t(pixels));
 }
 
+// The process's peak resident memory (VmHWM of /proc/self/status), 0 where there is none.
+long long process_peak_memory() {
+    std::ifstream status("/proc/self/status");
+    std::string line;
+    while (std::getline(status, line))
+        if (line.rfind("VmHWM:", 0) == 0) return std::atoll(line.c_str() + 6) * 1024;
+    return 0;
+}
+
 Status run(const MutableImageView& dst, const Inputs& in, const Options& options, Report& report,
            const ProgressFn& progress, const ExtraOutputs& extra) {
     const auto start = Clock::now();
@@ -257,6 +268,7 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
     report.network_parameters = trained.network_parameters;
     report.network_inputs = trained.network_inputs;
     report.network_outputs = trained.network_outputs;
+    report.inference_slabs = trained.inference_slabs;
     report.warm_start_frames = in.warm_start ? in.warm_start->frames : 0;
     if (extra.model_state) *extra.model_state = std::move(trained.state);
     if (options.auto_select) {  // what the chosen model was trained with
@@ -325,6 +337,7 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
                     view.at(x, y, c) = g[size_t(c) * pixels + size_t(y) * width + x];
     }
     timer.lap("output");
+    report.peak_memory_bytes = process_peak_memory();
     report.total_seconds = std::chrono::duration<double>(Clock::now() - start).count();
     if (progress) progress(1.0f, "done");
     return Status::ok();

@@ -2,6 +2,7 @@
 #include "model_training.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -149,18 +150,27 @@ Region clip(const Region& r, int width, int height) {
     return {x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0)};
 }
 
+// The network's raw outputs for rows [first, first + rows) of the frame: layout.count
+// planes of frame width × rows.
+struct ParamRows {
+    const float* data = nullptr;
+    int first = 0, rows = 0;
+};
+
 // g over `region` of `half` into `out` (3 planes of the frame), reading the parameters of
-// the pixels of `region` from `params` (layout.count planes of the frame).
+// the pixels of `region` (which must lie in the rows of `params`) from `params`.
 void combine_region(float* out, const HalfFrame& half, const ParamLayout& layout, int window,
-                    const Region& region, const float* params, std::vector<float>& scratch) {
+                    const Region& region, ParamRows params, std::vector<float>& scratch) {
     const int w = half.width(), h = half.height();
     const size_t plane = size_t(w) * h, rplane = size_t(region.width) * region.height;
+    const size_t param_plane = size_t(w) * params.rows;
     scratch.resize(rplane * size_t(layout.count + 3));
     float* rparams = scratch.data();
     float* rout = scratch.data() + rplane * layout.count;
     for (int c = 0; c < layout.count; ++c)
         for (int j = 0; j < region.height; ++j) {
-            const float* src = params + c * plane + size_t(region.y + j) * w + region.x;
+            const float* src =
+                params.data + c * param_plane + size_t(region.y + j - params.first) * w + region.x;
             std::copy(src, src + region.width, rparams + c * rplane + size_t(j) * region.width);
         }
     combine(rout, half, layout, window, region, rparams);
@@ -172,40 +182,72 @@ void combine_region(float* out, const HalfFrame& half, const ParamLayout& layout
         }
 }
 
-// The network's raw outputs over the whole frame, for A then B (layout.count planes each),
-// with a checkpoint after every layer: the network's output buffer, valid until its next
-// forward() (not copied: on 1080p it is hundreds of megabytes). nullptr when cancelled.
-const float* infer_parameters(ParameterNetwork& network, const Frame& frame,
-                              const std::vector<Plane>& planes, StageTimer& timer,
-                              RunProgress& progress) {
-    const Region image{0, 0, frame.width, frame.height};
-    const size_t pixels = size_t(frame.width) * frame.height;
-    const size_t in_size = size_t(network.padded_inputs()) * pixels;
-    std::vector<float> input(2 * in_size, 0.0f);
-    gather_network_input(input.data(), frame.a, planes, image);
-    gather_network_input(input.data() + in_size, frame.b, planes, image);
-    timer.lap("inference: gather");
-    if (!progress.checkpoint()) return nullptr;
-    const float* out = network.forward(input.data(), 2, frame.height, frame.width, false,
-                                       [&] { return progress.checkpoint(); });
-    timer.lap("inference: network");
-    return out;
+// Bytes per pixel of the buffers the engine keeps for the whole frame whatever the slab
+// (the half frames, g_A and g_B, the held-out candidates, the estimates, the result): what
+// a `fast` correction of 3840x2160 grew by less its slabs' buffers, plus a quarter
+// (benchmarks/RESULTS.md, "Memory").
+constexpr double kFrameBytesPerPixel = 192;
+// The fewest rows a slab has (else the halo's repeated rows would cost more than the slab).
+constexpr int kMinSlabRows = 32;
+
+// Rows per inference slab: the whole frame without a budget, or what the budget leaves
+// after the frame's own buffers, at the network's bytes per pixel of a batch of two.
+int slab_rows(const Options& o, const ParameterNetwork& network, int width, int height, int halo) {
+    if (o.memory_budget <= 0) return height;
+    const double left =
+        double(o.memory_budget) * (1 << 20) - kFrameBytesPerPixel * double(width) * double(height);
+    const double per_row = network.inference_bytes_per_pixel(2) * double(width);
+    const double rows = std::floor(left / per_row) - 2.0 * halo;
+    return int(std::clamp(rows, double(kMinSlabRows), double(height)));
 }
 
-// Pixels per band of the whole-frame combination, each band a checkpoint: small enough that
-// a cancel is noticed promptly on a large frame (benchmarks/cancel_latency.py), large enough
-// that every thread has rows to do.
+// Runs the network over the frame, A and B as a batch of two, slab by slab of `slab` rows,
+// and calls use(rows, params_a, params_b) for each slab's rows (a Region of full width).
+// A slab's network input reaches `halo` rows (one per convolution) past it on either side,
+// so its own rows get exactly the values of a whole-frame pass. Checkpoints after every
+// layer. False: cancelled, or use() returned false.
+template <class Use>
+bool for_each_slab(ParameterNetwork& network, const Frame& frame, const std::vector<Plane>& planes,
+                   int slab, int halo, StageTimer& timer, RunProgress& progress, Use&& use) {
+    const int width = frame.width, height = frame.height;
+    std::vector<float> input;
+    for (int y = 0; y < height; y += slab) {
+        const int end = std::min(height, y + slab);
+        const int first = std::max(0, y - halo), last = std::min(height, end + halo);
+        const Region reach{0, first, width, last - first};
+        const size_t in_size = size_t(network.padded_inputs()) * width * reach.height;
+        input.assign(2 * in_size, 0.0f);
+        gather_network_input(input.data(), frame.a, planes, reach);
+        gather_network_input(input.data() + in_size, frame.b, planes, reach);
+        timer.lap("inference: gather");
+        if (!progress.checkpoint()) return false;
+        const float* out = network.forward(input.data(), 2, reach.height, width, false,
+                                           [&] { return progress.checkpoint(); });
+        timer.lap("inference: network");
+        if (!out) return false;
+        const size_t out_size = size_t(network.outputs()) * width * reach.height;
+        if (!use(Region{0, y, width, end - y}, ParamRows{out, first, reach.height},
+                 ParamRows{out + out_size, first, reach.height}))
+            return false;
+    }
+    return true;
+}
+
+// Pixels per band of the combination, each band a checkpoint: small enough that a cancel is
+// noticed promptly on a large frame (benchmarks/cancel_latency.py), large enough that every
+// thread has rows to do.
 constexpr int kBandPixels = 1 << 16;
 
-// g over the whole frame of `half` into `out` (3 planes), band by band of rows (the same
-// values as one call over the frame: every pixel is computed alone). False: cancelled.
-bool combine_frame(float* out, const HalfFrame& half, const ParamLayout& layout, int window,
-                   const float* params, std::vector<float>& scratch, RunProgress& progress) {
-    const int width = half.width(), height = half.height();
-    const int rows = std::max(1, kBandPixels / std::max(1, width));
-    for (int y = 0; y < height; y += rows) {
-        combine_region(out, half, layout, window, {0, y, width, std::min(rows, height - y)}, params,
-                       scratch);
+// g over `rows` (full width) of `half` into `out` (3 planes of the frame), band by band
+// (the same values as one call: every pixel is computed alone). False: cancelled.
+bool combine_rows(float* out, const HalfFrame& half, const ParamLayout& layout, int window,
+                  const Region& rows, ParamRows params, std::vector<float>& scratch,
+                  RunProgress& progress) {
+    const int width = half.width();
+    const int band = std::max(1, kBandPixels / std::max(1, width));
+    for (int y = rows.y; y < rows.y + rows.height; y += band) {
+        combine_region(out, half, layout, window,
+                       {0, y, width, std::min(band, rows.y + rows.height - y)}, params, scratch);
         if (!progress.checkpoint()) return false;
     }
     return true;
@@ -344,18 +386,29 @@ bool train_network(TrainedModel& result, const Frame& frame, const Options& opti
     // output (early stopping); without early stopping only the last epoch is scored.
     double best = std::numeric_limits<double>::infinity();
     int since_best = 0, best_epoch = 0;
-    const float* params = nullptr;
+    const int halo = model.hidden_layers + 1;  // rows a pixel's parameters depend on, each side
+    const int slab = slab_rows(options, network, width, height, halo);
+    result.inference_slabs = (height + slab - 1) / slab;
     auto evaluate = [&](int epoch) {  // false: cancelled
-        params = infer_parameters(network, frame, planes, timer, progress);
-        if (!params) return false;
         candidate_a.assign(3 * pixels, 0.0f), candidate_b.assign(3 * pixels, 0.0f);
-        for (const Region& r : predicted) {
-            combine_region(candidate_a.data(), frame.a, layout, model.window, r, params, scratch);
-            combine_region(candidate_b.data(), frame.b, layout, model.window, r,
-                           params + size_t(layout.count) * pixels, scratch);
-            if (!progress.checkpoint()) return false;
-        }
-        timer.lap("held out: combination");
+        const bool done =
+            for_each_slab(network, frame, planes, slab, halo, timer, progress,
+                          [&](const Region& rows, ParamRows pa, ParamRows pb) {
+                              for (const Region& r : predicted) {
+                                  const Region c = clip({r.x, r.y - rows.y, r.width, r.height},
+                                                        width, rows.height);
+                                  if (c.width <= 0 || c.height <= 0) continue;
+                                  const Region part{c.x, c.y + rows.y, c.width, c.height};
+                                  combine_region(candidate_a.data(), frame.a, layout, model.window,
+                                                 part, pa, scratch);
+                                  combine_region(candidate_b.data(), frame.b, layout, model.window,
+                                                 part, pb, scratch);
+                                  if (!progress.checkpoint()) return false;
+                              }
+                              timer.lap("held out: combination");
+                              return true;
+                          });
+        if (!done) return false;
         const double e = estimate_over(candidate_a, candidate_b, frame, scored);
         result.estimate_per_epoch.push_back(e);  // network 0's epochs, then network 1's
         if (e < best) {
@@ -407,15 +460,23 @@ bool train_network(TrainedModel& result, const Frame& frame, const Options& opti
 
     if (!held_out) {  // the one network corrects the whole frame
         result.state = snapshot(network, model, options.setting, frames);
-        params = infer_parameters(network, frame, planes, timer, progress);
-        if (!params || !progress.unit_done("inference")) return false;
-        if (!combine_frame(result.corrected_a.data(), frame.a, layout, model.window, params,
-                           scratch, progress) ||
-            !combine_frame(result.corrected_b.data(), frame.b, layout, model.window,
-                           params + size_t(layout.count) * pixels, scratch, progress))
-            return false;
-        timer.lap("inference: combination");
-        if (!progress.unit_done("inference")) return false;
+        // Progress counts the network's pass and the combination as one unit each.
+        bool network_done = false;
+        const bool done = for_each_slab(
+            network, frame, planes, slab, halo, timer, progress,
+            [&](const Region& rows, ParamRows pa, ParamRows pb) {
+                if (rows.y + rows.height == height) {
+                    if (!progress.unit_done("inference")) return false;
+                    network_done = true;
+                }
+                const bool combined = combine_rows(result.corrected_a.data(), frame.a, layout,
+                                                   model.window, rows, pa, scratch, progress) &&
+                                      combine_rows(result.corrected_b.data(), frame.b, layout,
+                                                   model.window, rows, pb, scratch, progress);
+                timer.lap("inference: combination");
+                return combined;
+            });
+        if (!done || !network_done || !progress.unit_done("inference")) return false;
     }
     for (size_t i = 0; i < pixels; ++i) result.predicted[i] |= scored[i];
     result.network_losses.push_back(std::move(losses));

@@ -47,6 +47,7 @@ struct TrainedModel {
     int epochs_run = 0;            ///< most epochs any network trained (early stopping ends sooner)
     std::vector<int> best_epochs;  ///< per network, the epoch kept (1-based; 0: untrained)
     int adam_steps = 0;
+    int inference_slabs = 0;           ///< slabs of rows per inference (Options::memory_budget)
     long long network_parameters = 0;  ///< of one network
     int network_inputs = 0, network_outputs = 0;
     double seconds = 0.0;

@@ -89,6 +89,9 @@ const std::vector<Row>& rows() {
         row("temporal_history", &Options::temporal_history, 0, 0,
             "in a warm-started frame, blend each tile towards the previous frame's output moved "
             "along the motion pass where that lowers the estimated error (needs motion, depth)"),
+        row("memory_budget", &Options::memory_budget, 0, kNoMax,
+            "MiB the correction may allocate beyond its inputs; the network infers large frames "
+            "in slabs of rows to stay within it (0: the whole frame at once)"),
     };
     return kRows;
 }

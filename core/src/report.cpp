@@ -62,6 +62,8 @@ Record Report::to_record() const {
         .set("temporal_history", Record::object()
                                      .set("used", temporal_history_used)
                                      .set("share", temporal_history_share))
+        .set("inference_slabs", inference_slabs)
+        .set("peak_memory_bytes", peak_memory_bytes)
         .set("selection", selection)
         .set("candidates", candidate_list);
 }

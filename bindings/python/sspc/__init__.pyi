@@ -83,6 +83,9 @@ class Options:
     temporal_history: bool
     """In a warm-started frame, blend each tile towards the previous frame's output moved
     along the motion pass where that lowers the estimated error (needs motion, depth)."""
+    memory_budget: int
+    """MiB the correction may allocate beyond its inputs; the network infers large frames in
+    slabs of rows to stay within it (0: the whole frame at once)."""
     # </generated>
     @property
     def preset(self) -> str:
@@ -120,6 +123,7 @@ class Options:
         allow_dependent_halves: bool = ...,
         warm_start_epochs: int = ...,
         temporal_history: bool = ...,
+        memory_budget: int = ...,
         # </generated>
     ) -> None:
         """Options of `preset` with overrides (TypeError: bad name or type; ValueError: bad value)."""
@@ -215,6 +219,7 @@ def correct(
     allow_dependent_halves: bool = ...,
     warm_start_epochs: int = ...,
     temporal_history: bool = ...,
+    memory_budget: int = ...,
     # </generated>
     halves: bool = False,
     warm_start: Optional[ModelState] = None,
@@ -267,6 +272,7 @@ def correct_files(
     allow_dependent_halves: bool = ...,
     warm_start_epochs: int = ...,
     temporal_history: bool = ...,
+    memory_budget: int = ...,
     verbose: bool = False,
     quiet: bool = False,
     max_pixels: int = ...,

@@ -85,6 +85,11 @@ struct Options {
     /// the motion vectors, where that lowers the estimated error: the output then flickers
     /// less from frame to frame (benchmarks/RESULTS.md, "Animation").
     bool temporal_history = true;
+    /// MiB the correction may allocate beyond its inputs (0: no limit). The network then
+    /// infers the frame in slabs of rows (each with the rows its convolutions reach, so the
+    /// output is the same as in one pass), sized to keep within the budget; the report gives
+    /// the process's peak memory.
+    int memory_budget = 2048;
     std::string preset = "paper";  ///< the preset these options started from (for reports)
 };
 

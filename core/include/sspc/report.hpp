@@ -86,6 +86,11 @@ struct Report {
     /// from it (per pixel, 0 to 1).
     bool temporal_history_used = false;
     double temporal_history_share = 0.0;
+    /// Inference slabs (1: the whole frame in one pass; see Options::memory_budget), and the
+    /// peak resident memory of the process so far (Linux's VmHWM; 0 where unknown), inputs
+    /// and anything else the process holds included.
+    int inference_slabs = 0;
+    long long peak_memory_bytes = 0;
 
     /// The report as a record (stable keys; the CLI's JSON, Python's dict and Blender's
     /// summary are made from it).
