@@ -214,8 +214,11 @@ class KerasAdam:
                 p.sub_(lr_t * m / (v.sqrt() + 1e-7))
 
 
-def train_and_correct(A, B, seed, epochs, log):
-    """METHOD.md's training and inference; returns (output HxWx3, loss per epoch, warm-up)."""
+def train_and_correct(A, B, seed, epochs, log, timings=None):
+    """METHOD.md's training and inference; returns (output HxWx3, loss per epoch, warm-up).
+    `timings`, a dict if given, receives the seconds of "setup", "training" and "inference"."""
+    timings = {} if timings is None else timings
+    setup_start = time.time()
     height, width = A["ViewLayer.Combined"].shape[:2]
     nx, ny = -(-width // STRIDE), -(-height // STRIDE)
     sx, sy = int((width - nx * STRIDE) / 2), int((height - ny * STRIDE) / 2)  # C division
@@ -245,6 +248,7 @@ def train_and_correct(A, B, seed, epochs, log):
 
     rng = SplitMix64(seed ^ 0x5EEDC0FFEE)  # model_training.cpp's batch stream
     start = time.time()
+    timings["setup"] = start - setup_start
     warmup = step([rng.below(len(corners)) for _ in range(BATCH)])
     losses = []
     for epoch in range(epochs):
@@ -255,6 +259,7 @@ def train_and_correct(A, B, seed, epochs, log):
         steps = [step(order[s:s + BATCH]) for s in range(0, len(order), BATCH)]
         losses.append(sum(steps) / len(steps))
         log(f"  epoch {epoch + 1}: loss {losses[-1]:.7f} ({time.time() - start:.0f} s)")
+    timings["training"] = time.time() - start
     with torch.no_grad():
         corrected = []
         for half in halves:
@@ -262,6 +267,7 @@ def train_and_correct(A, B, seed, epochs, log):
             windows = half.windows([(0, 0)], width, height)
             corrected.append(Combination.apply(*network(inputs), *windows)[0])
         out = torch.clamp(0.5 * (corrected[0] + corrected[1]), min=0)
+    timings["inference"] = time.time() - start - timings["training"]
     return out.numpy().transpose(1, 2, 0), losses, warmup
 
 
