@@ -232,7 +232,7 @@ PRESETS = {
             "allow_dependent_halves": False,
             "warm_start_epochs": 5,
             "temporal_history": True,
-            "memory_budget": 2048,
+            "memory_budget": 1536,
         },
     },
     "balanced": {
@@ -268,7 +268,7 @@ PRESETS = {
             "allow_dependent_halves": False,
             "warm_start_epochs": 5,
             "temporal_history": True,
-            "memory_budget": 2048,
+            "memory_budget": 1536,
         },
     },
     "paper": {
@@ -305,7 +305,7 @@ PRESETS = {
             "allow_dependent_halves": False,
             "warm_start_epochs": 5,
             "temporal_history": True,
-            "memory_budget": 2048,
+            "memory_budget": 1536,
         },
     },
     "auto": {
@@ -343,7 +343,7 @@ PRESETS = {
             "allow_dependent_halves": False,
             "warm_start_epochs": 5,
             "temporal_history": True,
-            "memory_budget": 2048,
+            "memory_budget": 1536,
         },
     },
 }

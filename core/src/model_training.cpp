@@ -198,7 +198,7 @@ int slab_rows(const Options& o, const ParameterNetwork& network, int width, int 
         double(o.memory_budget) * (1 << 20) - kFrameBytesPerPixel * double(width) * double(height);
     const double per_row = network.inference_bytes_per_pixel(2) * double(width);
     const double rows = std::floor(left / per_row) - 2.0 * halo;
-    return int(std::clamp(rows, double(kMinSlabRows), double(height)));
+    return int(std::clamp(rows, double(std::min(kMinSlabRows, height)), double(height)));
 }
 
 // Runs the network over the frame, A and B as a batch of two, slab by slab of `slab` rows,

@@ -36,7 +36,7 @@ def test_same_pixels_as_the_command():
     assert options == {"preset": "fast", "threads": common.CHEAP["threads"], "epochs": 1,
                        "window": 5, "setting": "D", "seed": 3, "time_budget": 0.0,
                        "use_depth": False, "warm_start_epochs": 5, "temporal_history": True,
-                       "memory_budget": 2048, "visibility_pass": "AO"}, \
+                       "memory_budget": 1536, "visibility_pass": "AO"}, \
         options
     args = common.CHEAP_CLI + ["--seed", "3", "--visibility-pass", "AO"]
     theirs = os.path.join(WORK, "cli.exr")
@@ -148,7 +148,7 @@ def test_every_panel_option_round_trips_to_the_report():
         assert getattr(paper, name) != value, name
         assert used[name] == value, (name, used[name])
     common.configure(scene, use_depth=False, time_budget=0.0, seed=0, warm_start_epochs=5,
-                     temporal_history=True, memory_budget=2048)
+                     temporal_history=True, memory_budget=1536)
 
 
 def sspc_module():

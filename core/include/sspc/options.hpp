@@ -89,7 +89,7 @@ struct Options {
     /// infers the frame in slabs of rows (each with the rows its convolutions reach, so the
     /// output is the same as in one pass), sized to keep within the budget; the report gives
     /// the process's peak memory.
-    int memory_budget = 2048;
+    int memory_budget = 1536;
     std::string preset = "paper";  ///< the preset these options started from (for reports)
 };
 
