@@ -16,6 +16,11 @@ official table in TARGETS.md, and prints two Markdown tables:
     SSPC_ACCURACY_SEEDS=10 build/benchmarks/sspc_bench --benchmark_filter=BM_Accuracy \\
         --benchmark_format=json > acc.json
     benchmarks/accuracy_table.py acc.json ../shared/data/TARGETS.md
+
+`accuracy_table.py --compare BEFORE.json AFTER.json` (two runs of the study) prints instead,
+per case, the two seed means with their standard errors and their difference in standard
+errors of the difference: whether a change of the engine moved the accuracy beyond the seed
+noise.
 """
 import itertools
 import json
@@ -88,14 +93,28 @@ def noise_table(by_case, official):
           f"(product of the last column): {all_pass:.2%}.")
 
 
-def main():
-    if len(sys.argv) != 3:
-        sys.exit(__doc__)
-    runs = json.load(open(sys.argv[1], encoding="utf-8"))["benchmarks"]
-    official = official_figures(sys.argv[2])
-    by_case = defaultdict(dict)  # case -> {seed: relMSE}
-    reference = {}
-    for run in runs:
+def compare_table(before, after):
+    print("| scene | spp | denoiser | before: mean ± s.e. (n) | after: mean ± s.e. (n) "
+          "| after/before | s.e. of the difference apart |")
+    print("|---|---|---|---|---|---|---|")
+    worst = 0.0
+    for case in sorted(set(before) & set(after)):
+        a, b = list(before[case].values()), list(after[case].values())
+        if len(a) < 2 or len(b) < 2:
+            continue
+        ma, mb = statistics.fmean(a), statistics.fmean(b)
+        sa, sb = statistics.stdev(a) / math.sqrt(len(a)), statistics.stdev(b) / math.sqrt(len(b))
+        z = (mb - ma) / math.hypot(sa, sb)
+        worst = max(worst, abs(z))
+        print(f"| {case[0]} | {case[1]} | {case[2]} | {ma:.5f} ± {sa:.5f} ({len(a)}) "
+              f"| {mb:.5f} ± {sb:.5f} ({len(b)}) | {mb / ma:.3f} | {z:+.2f} |")
+    print(f"\nLargest distance: {worst:.2f} standard errors of the difference.")
+
+
+def load_runs(path):
+    """({case: {seed: relMSE}}, {case: (noisy, denoised relMSE)}) of a BM_Accuracy JSON."""
+    by_case, reference = defaultdict(dict), {}
+    for run in json.load(open(path, encoding="utf-8"))["benchmarks"]:
         m = re.match(r"BM_Accuracy/(\w+)/(\d+)/(\w+)/seed:(\d+)", run["name"])
         if not m or "relMSE" not in run:
             continue
@@ -103,7 +122,19 @@ def main():
         by_case[case][int(m.group(4))] = run["relMSE"]
         reference[case] = (run["relMSE noisy"], run["relMSE denoised"])
     if not by_case:
-        sys.exit(f"accuracy_table: no BM_Accuracy run with a relMSE in {sys.argv[1]}")
+        sys.exit(f"accuracy_table: no BM_Accuracy run with a relMSE in {path}")
+    return by_case, reference
+
+
+def main():
+    args = sys.argv[1:]
+    if len(args) == 3 and args[0] == "--compare":
+        compare_table(load_runs(args[1])[0], load_runs(args[2])[0])
+        return
+    if len(args) != 2:
+        sys.exit(__doc__)
+    by_case, reference = load_runs(args[0])
+    official = official_figures(args[1])
     criterion_table(by_case, reference, official)
     if any(len(v) >= 4 for v in by_case.values()):
         print()
