@@ -460,15 +460,13 @@ bool train_network(TrainedModel& result, const Frame& frame, const Options& opti
 
     if (!held_out) {  // the one network corrects the whole frame
         result.state = snapshot(network, model, options.setting, frames);
-        // Progress counts the network's pass and the combination as one unit each.
-        bool network_done = false;
+        // Progress counts the network's pass (done with the last slab's) and the combination
+        // as one unit each.
         const bool done = for_each_slab(
             network, frame, planes, slab, halo, timer, progress,
             [&](const Region& rows, ParamRows pa, ParamRows pb) {
-                if (rows.y + rows.height == height) {
-                    if (!progress.unit_done("inference")) return false;
-                    network_done = true;
-                }
+                if (rows.y + rows.height == height && !progress.unit_done("inference"))
+                    return false;
                 const bool combined = combine_rows(result.corrected_a.data(), frame.a, layout,
                                                    model.window, rows, pa, scratch, progress) &&
                                       combine_rows(result.corrected_b.data(), frame.b, layout,
@@ -476,7 +474,7 @@ bool train_network(TrainedModel& result, const Frame& frame, const Options& opti
                 timer.lap("inference: combination");
                 return combined;
             });
-        if (!done || !network_done || !progress.unit_done("inference")) return false;
+        if (!done || !progress.unit_done("inference")) return false;
     }
     for (size_t i = 0; i < pixels; ++i) result.predicted[i] |= scored[i];
     result.network_losses.push_back(std::move(losses));
