@@ -49,20 +49,22 @@ raises cancels and propagates.
 
 Returns a new float32 array H x W x 3 and the report: a dict with the options used,
 "features", "timings" (seconds per stage), "total_seconds", "loss_per_epoch", "warmup_loss",
-"adam_steps", "learning_rate", network sizes, "threads", "simd_target", "non_finite" (NaN/Inf
-samples replaced by 0, per buffer), and "converted_inputs" (the buffers that were copied to
-float32 rather than read in place), and "estimates": reference-free estimated relMSE of the
-noisy, denoised, corrected and output halves (an estimate of each half's error against the
-other half's noisy image; compare them, they are not measurements). halves=True also returns
-the two corrected halves g_A, g_B (H x W x 3 float32, after the safety net, before averaging):
-the images the estimates are about. report["model_state"] is the trained network (an
-sspc.ModelState); the next frame of an animation given it as warm_start= starts from it and
-trains warm_start_epochs epochs (its model, which must be the options' unless preset "auto",
-replaces the options' window, network size and features; report["warm_start_frames"] says
-how many frames it had seen). motion (H x W x C, C >= 2: Blender's Vector pass, X and Y in
-pixels to where each pixel was in the previous frame, Y upwards) with depth and a warm_start
-of a frame that had depth lets temporal_history blend each tile towards the previous frame's
-output moved along it, where the estimate says that is better (report["temporal_history"]).
+"adam_steps", "learning_rate", network sizes, "threads", "simd_target", "inference_slabs" and
+"peak_memory_bytes" (the process's peak resident memory; see memory_budget), "non_finite"
+(NaN/Inf samples replaced by 0, per buffer), and "converted_inputs" (the buffers that were
+copied to float32 rather than read in place), and "estimates": reference-free estimated
+relMSE of the noisy, denoised, corrected and output halves (an estimate of each half's error
+against the other half's noisy image; compare them, they are not measurements). halves=True
+also returns the two corrected halves g_A, g_B (H x W x 3 float32, after the safety net,
+before averaging): the images the estimates are about. report["model_state"] is the trained
+network (an sspc.ModelState); the next frame of an animation given it as warm_start= starts
+from it and trains warm_start_epochs epochs (its model, which must be the options' unless
+preset "auto", replaces the options' window, network size and features;
+report["warm_start_frames"] says how many frames it had seen). motion (H x W x C, C >= 2:
+Blender's Vector pass, X and Y in pixels to where each pixel was in the previous frame, Y
+upwards) with depth and a warm_start of a frame that had depth lets temporal_history blend
+each tile towards the previous frame's output moved along it, where the estimate says that is
+better (report["temporal_history"]).
 
 Raises TypeError for non-arrays and unknown keywords, ValueError for bad shapes, dtypes,
 sizes and option values (the core's message, naming the argument), sspc.Cancelled, and
