@@ -193,8 +193,8 @@ OPTIONS = {
         "max": None,
         "doc": (
             "MiB the correction may allocate beyond its inputs; the network "
-            "infers large frames in slabs of rows to stay within it (0: the "
-            "whole frame at once)"),
+            "infers large frames in slabs of rows sized to what the frame's "
+            "own buffers leave of it (0: the whole frame at once)"),
     },
 }
 

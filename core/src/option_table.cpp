@@ -91,7 +91,8 @@ const std::vector<Row>& rows() {
             "along the motion pass where that lowers the estimated error (needs motion, depth)"),
         row("memory_budget", &Options::memory_budget, 0, kNoMax,
             "MiB the correction may allocate beyond its inputs; the network infers large frames "
-            "in slabs of rows to stay within it (0: the whole frame at once)"),
+            "in slabs of rows sized to what the frame's own buffers leave of it (0: the whole "
+            "frame at once)"),
     };
     return kRows;
 }

@@ -85,7 +85,8 @@ class Options:
     along the motion pass where that lowers the estimated error (needs motion, depth)."""
     memory_budget: int
     """MiB the correction may allocate beyond its inputs; the network infers large frames in
-    slabs of rows to stay within it (0: the whole frame at once)."""
+    slabs of rows sized to what the frame's own buffers leave of it (0: the whole frame at
+    once)."""
     # </generated>
     @property
     def preset(self) -> str:

@@ -87,8 +87,8 @@ struct Options {
     bool temporal_history = true;
     /// MiB the correction may allocate beyond its inputs (0: no limit). The network then
     /// infers the frame in slabs of rows (each with the rows its convolutions reach, so the
-    /// output is the same as in one pass), sized to keep within the budget; the report gives
-    /// the process's peak memory.
+    /// output is the same as in one pass), sized to what the frame's own buffers (which it
+    /// does not bound) leave of the budget; the report gives the process's peak memory.
     int memory_budget = 1536;
     std::string preset = "paper";  ///< the preset these options started from (for reports)
 };
