@@ -305,9 +305,13 @@ Status run(const MutableImageView& dst, const Inputs& in, const Options& options
         }
         report.safety_net_denoised_share = denoised_pixels / (double(width) * height);
     }
-    const std::vector<float> depth = mean_depth(in);
-    if (options.temporal_history && in.warm_start && !in.warm_start->history.empty() &&
-        in.motion.present() && !depth.empty())
+    // The depth is averaged only for what uses it: this frame's history, or the next's.
+    const bool moves_history = options.temporal_history && in.warm_start &&
+                               !in.warm_start->history.empty() && in.motion.present();
+    const std::vector<float> depth =
+        moves_history || (options.temporal_history && extra.model_state) ? mean_depth(in)
+                                                                         : std::vector<float>{};
+    if (moves_history && !depth.empty())
         blend_history(trained, frame, move_history(*in.warm_start, in.motion, depth),
                       options.safety_tile, report);
     est.output = options.safety_net || report.temporal_history_used
