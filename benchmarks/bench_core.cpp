@@ -25,10 +25,9 @@ namespace sspc::bench {
 namespace {
 
 constexpr const char* kFormulas =
-    R"(FLOP counts (an FMA counts 2; exp and log count 20 each, the size of Highway's
-polynomials):
+    R"(FLOP counts (an FMA counts 2; exp2 and log2 count the arithmetic of their polynomials):
   combination   pixels * (window^2 - 1) * f,  f = combination_flops_per_neighbour(layout, train)
-                (setting D, all features: forward f = 133, training f = 191)
+                (combination.cpp states the count of each term)
   network       forward 2*M*pixels, training step 2*pixels*(2M + (M - M0)): forward, weight
                 gradient, data gradient of every layer but the first; M = multiply-adds per
                 pixel (paper: 20160), M0 = those of the first layer, pixels = 2 * batch * patch^2

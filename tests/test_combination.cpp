@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 #include <tuple>
+#include <vector>
 
 #include "combination.hpp"
 #include "combination_oracle.hpp"
@@ -190,6 +191,51 @@ TEST(CombinationBorders, AWindowWiderThanTheExtendedDomainIsRejected) {
     EXPECT_THROW(combine(out.data(), half, l, 19, region, raw.data()), std::invalid_argument);
     EXPECT_THROW(combine_train(grad.data(), half, half, l, 19, region, raw.data(), 1.0f),
                  std::invalid_argument);
+}
+
+// The training pass on spans writes at their pixels exactly what the whole region's pass
+// writes there (each pixel's work is its own), its per-pixel losses add up to the loss, and
+// nothing outside the spans is touched.
+TEST(CombinationSpans, ASpanGivesTheBitsOfTheWholeRegionAndTouchesNothingElse) {
+    const Features features{true, true, true, false};
+    const int w = 21, h = 9, window = 7;
+    const RandomFrame fa(w, h, features, 61), fb(w, h, features, 62);
+    const Region region{-2, -1, 24, 11};
+    const Region domain = domain_for(w, h, region, window);
+    const HalfFrame a = fa.half(domain), b = fb.half(domain);
+    const ParamLayout l = ParamLayout::make(Setting::D, features);
+    const auto raw = random_params(l.count, region, 63);
+    std::vector<float> whole(raw.size());
+    combine_train(whole.data(), a, b, l, window, region, raw.data(), 0.5f);
+
+    // Runs of 1, 3 and 13 pixels (lane tails and a vector and more) on three rows.
+    const std::vector<RowSpan> spans = {{-2, -1, 13}, {5, 3, 1}, {19, 3, 3}, {0, 9, 11}};
+    const float untouched = -7.0f;
+    std::vector<float> part(raw.size(), untouched);
+    std::vector<float> pixel_loss(size_t(region.width) * region.height, untouched);
+    const double loss = combine_train(part.data(), pixel_loss.data(), a, b, l, window, region,
+                                      spans, raw.data(), 0.5f);
+    const size_t plane = pixel_loss.size();
+    double summed = 0;
+    for (int y = region.y; y < region.y + region.height; ++y)
+        for (int x = region.x; x < region.x + region.width; ++x) {
+            bool in_span = false;
+            for (const RowSpan& s : spans) in_span |= y == s.y && x >= s.x && x < s.x + s.count;
+            const size_t at = size_t(y - region.y) * region.width + size_t(x - region.x);
+            if (in_span)
+                summed += pixel_loss[at];
+            else
+                EXPECT_EQ(pixel_loss[at], untouched) << x << ", " << y;
+            for (int c = 0; c < l.count; ++c)
+                ASSERT_EQ(part[c * plane + at], in_span ? whole[c * plane + at] : untouched)
+                    << "pixel (" << x << ", " << y << ") channel " << c;
+        }
+    EXPECT_NEAR(loss, summed, 1e-12 * std::abs(summed));
+    EXPECT_GT(loss, 0.0);
+    const std::vector<RowSpan> outside = {{-2, 10, 1}};  // below the region
+    EXPECT_THROW(
+        combine_train(part.data(), nullptr, a, b, l, window, region, outside, raw.data(), 0.5f),
+        std::invalid_argument);
 }
 
 // Every SIMD target compiled into this binary that the CPU runs (AVX-512, AVX2, SSE4,

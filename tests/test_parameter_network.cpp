@@ -120,11 +120,20 @@ TEST(ParameterNetwork, InferenceWithSharedBuffersEqualsTheTrainingForward) {
     }
 }
 
-TEST(ParameterNetwork, BackwardMatchesFiniteDifferences) {
-    ParameterNetwork net(5, 4, 2, 8, 7);
+// Two threads for a batch of 3: backward() takes oneDNN's batch split unless asked for the
+// deterministic per-image path (the one it also takes where the threads divide the batch).
+struct TwoThreads {
+    const int saved = omp_get_max_threads();
+    TwoThreads() { omp_set_num_threads(2); }
+    ~TwoThreads() { omp_set_num_threads(saved); }
+};
+
+void expect_backward_matches_finite_differences(bool deterministic, int width = 8) {
+    const TwoThreads threads;
+    ParameterNetwork net(5, 4, 2, width, 7);
     const Batch b = make_batch(net, 3);
     linear_loss(net, b);
-    net.backward(b.weights.data(), false);
+    net.backward(b.weights.data(), deterministic);
     const std::vector<float> analytic = net.gradients();
     const std::vector<float> base = net.parameters();
     ASSERT_EQ(analytic.size(), base.size());
@@ -139,10 +148,21 @@ TEST(ParameterNetwork, BackwardMatchesFiniteDifferences) {
         const double down = linear_loss(net, b);
         return (up - down) / (2.0 * double(h));
     };
+    // Every bias first (backward() sums their gradients itself), then random parameters;
+    // parameters() lists each layer's OIHW weights (16 padded inputs first), then its bias.
+    std::vector<size_t> biases;
+    size_t at = 0;
+    for (const auto& [out, in] :
+         {std::pair{width, 16}, std::pair{width, width}, std::pair{4, width}}) {
+        at += size_t(out) * size_t(in) * 9;
+        for (int o = 0; o < out; ++o) biases.push_back(at++);
+    }
+    ASSERT_EQ(at, base.size());
     std::mt19937 rng(5);
     int checked = 0, kinks = 0;
-    for (int trial = 0; trial < 400 && checked < 60; ++trial) {
-        const size_t k = rng() % base.size();
+    for (int trial = 0; trial < 400 && checked < 80; ++trial) {
+        const size_t k =
+            size_t(trial) < biases.size() ? biases[size_t(trial)] : rng() % base.size();
         if (base[k] == 0.0f && analytic[k] == 0.0f) continue;  // a padding channel's weight
         const double coarse = difference_quotient(k, 1e-3f), fine = difference_quotient(k, 5e-4f);
         // A ReLU switching inside [p - h, p + h] makes the quotient depend on h: no
@@ -154,9 +174,64 @@ TEST(ParameterNetwork, BackwardMatchesFiniteDifferences) {
         EXPECT_NEAR(analytic[k], fine, 4e-3 + 5e-3 * std::abs(fine)) << "parameter " << k;
         ++checked;
     }
-    EXPECT_GE(checked, 60);
+    EXPECT_GE(checked, 80);
     EXPECT_LE(kinks, checked / 4) << "too many parameters sit on a ReLU corner to judge";
     net.set_parameters(base);
+}
+
+// Training shares the combination's result between overlapping patches where the network
+// sees no padding (shared_interiors): the output there must not depend on the crop.
+TEST(ParameterNetwork, OutputsAwayFromTheBorderDoNotDependOnTheCrop) {
+    ParameterNetwork net(5, 4, 2, 8, 17);
+    const int r = net.receptive_radius();
+    ASSERT_EQ(r, 3);
+    const int W = 40, H = 30, cw = 24, ch = 20;
+    std::mt19937 rng(19);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    std::vector<float> image(size_t(net.inputs()) * W * H);
+    for (float& v : image) v = u(rng);
+    auto crop_output = [&](int x0, int y0) {
+        std::vector<float> in(size_t(net.padded_inputs()) * cw * ch, 0.0f);
+        for (int c = 0; c < net.inputs(); ++c)
+            for (int y = 0; y < ch; ++y)
+                for (int x = 0; x < cw; ++x)
+                    in[(size_t(c) * ch + y) * cw + x] =
+                        image[(size_t(c) * H + y0 + y) * W + x0 + x];
+        const float* out = net.forward(in.data(), 1, ch, cw, false);
+        return std::vector<float>(out, out + size_t(net.outputs()) * cw * ch);
+    };
+    const int ax = 0, ay = 0, bx = 10, by = 6;
+    const auto a = crop_output(ax, ay), b = crop_output(bx, by);
+    int compared = 0, differing_at_border = 0;
+    for (int c = 0; c < net.outputs(); ++c)
+        for (int y = by; y < ay + ch; ++y)
+            for (int x = bx; x < ax + cw; ++x) {
+                const float va = a[(size_t(c) * ch + y - ay) * cw + x - ax];
+                const float vb = b[(size_t(c) * ch + y - by) * cw + x - bx];
+                const bool deep = x >= bx + r && x < ax + cw - r && y >= by + r && y < ay + ch - r;
+                if (deep) {
+                    ASSERT_NEAR(va, vb, 1e-6f * (1.0f + std::abs(va)))
+                        << c << ": " << x << ", " << y;
+                    ++compared;
+                } else {
+                    differing_at_border += va != vb;
+                }
+            }
+    EXPECT_EQ(compared, 4 * (24 - 10 - 2 * r) * (20 - 6 - 2 * r));
+    EXPECT_GT(differing_at_border, 0) << "the padding should reach the pixels near the border";
+}
+
+TEST(ParameterNetwork, BackwardMatchesFiniteDifferences) {
+    expect_backward_matches_finite_differences(false);
+}
+
+TEST(ParameterNetwork, PerImageBackwardMatchesFiniteDifferences) {
+    expect_backward_matches_finite_differences(true);
+}
+
+// Four channels: oneDNN picks other activation layouts than for 8 or 16.
+TEST(ParameterNetwork, NarrowBackwardMatchesFiniteDifferences) {
+    expect_backward_matches_finite_differences(false, 4);
 }
 
 TEST(ParameterNetwork, BackwardAccumulatesUntilTheAdamStep) {
@@ -185,6 +260,7 @@ TEST(ParameterNetwork, PaddingChannelsGetNoGradient) {
 }
 
 TEST(ParameterNetwork, DeterministicGradientAgreesWithTheFastOne) {
+    const TwoThreads threads;
     ParameterNetwork net(6, 5, 3, 16, 11);
     const Batch b = make_batch(net, 6);
     linear_loss(net, b);

@@ -51,6 +51,7 @@ struct RowJob {
     std::ptrdiff_t plane_stride = 0;  // of params, out and grad
     float* out = nullptr;             // forward: 3 planes
     float* grad = nullptr;            // training: layout.count planes
+    float* pixel_loss = nullptr;      // training, optional: each pixel's loss
     float loss_scale = 0.0f;
 };
 
@@ -176,10 +177,11 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
     const V zero = hn::Zero(d), one = hn::Set(d, 1.0f);
     const V max_d2 = hn::Set(d, detail::kMaxSquaredDistance);
     double loss = 0.0;
-    // Per neighbour, a record of vectors: w_i (unused without weights), and in training with
-    // weights its distance terms.
-    constexpr int kRecord = kT && kW ? 3 + kWA + kWN + kV : 1;
+    // Per neighbour, a record of vectors: w_i (unused without weights); with weights the two
+    // colour distances, and in training the feature distances.
+    constexpr int kRecord = kW ? 3 + (kT ? kWA + kWN + kV : 0) : 1;
     const auto scratch = hwy::AllocateAligned<float>(size_t(side) * side * kRecord * lanes);
+    float* const scratch_end = scratch.get() + size_t(side * side - 1) * kRecord * lanes;
 
     for (int x0 = 0; x0 < job.count; x0 += lanes) {
         const int valid = std::min(lanes, job.count - x0);
@@ -276,11 +278,13 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
         };
 
         // Pass 1, with weights: every neighbour's w_i (and, training, its distance terms)
-        // into the scratch. No sums here, so the registers hold the exp and log chains.
+        // into the scratch, in two loops. A loop body holding a neighbour's whole chain
+        // (loads, norms, log2, exp2) is ~130 instructions of ~120 cycles' latency, so the
+        // out-of-order window overlaps only about two neighbours; short loops overlap many.
+        // (1a) The distances: the feature terms' exponent (base 2), 1 + |dy|^2, 1 + |dz|^2.
         if constexpr (kW)
             for_each_neighbour([&](const auto& p, int k, float* rec) {
-                // The feature terms first: they do not wait for the logs.
-                V e = zero, ta = zero, tn = zero, tv = zero;  // e in base 2
+                V e = zero, ta = zero, tn = zero, tv = zero;
                 if constexpr (kWA) {
                     ta = norm2(p[kAlbedoR], p[kAlbedoG], p[kAlbedoB], k, ac0, ac1, ac2);
                     e = hn::Mul(band2_a, ta);
@@ -296,18 +300,26 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
                 }
                 const V y2 = norm2(p[kNoisyR], p[kNoisyG], p[kNoisyB], k, yc0, yc1, yc2);
                 const V z2 = norm2(p[kDenoisedR], p[kDenoisedG], p[kDenoisedB], k, zc0, zc1, zc2);
-                const V ty = Log2AtLeastOne(d, hn::Add(one, hn::Min(y2, max_d2)));
-                const V tz = Log2AtLeastOne(d, hn::Add(one, hn::Min(z2, max_d2)));
-                e = hn::Add(e, hn::MulAdd(band_z, tz, hn::Mul(band_y, ty)));
-                hn::Store(Exp2NonPositive(d, hn::Neg(e)), d, rec);
+                hn::Store(e, d, rec);
+                hn::Store(hn::Add(one, hn::Min(y2, max_d2)), d, rec + lanes);
+                hn::Store(hn::Add(one, hn::Min(z2, max_d2)), d, rec + 2 * lanes);
                 if constexpr (kT) {
-                    hn::Store(ty, d, rec + lanes), hn::Store(tz, d, rec + 2 * lanes);
                     int next = 3;
                     if constexpr (kWA) hn::Store(ta, d, rec + next++ * lanes);
                     if constexpr (kWN) hn::Store(tn, d, rec + next++ * lanes);
                     if constexpr (kV) hn::Store(tv, d, rec + next * lanes);
                 }
             });
+        // (1b) The logs and the weight, over the records alone: w_i replaces the exponent,
+        // and in training the logs replace the squared distances.
+        if constexpr (kW)
+            for (float* rec = scratch.get(); rec != scratch_end; rec += kRecord * lanes) {
+                const V ty = Log2AtLeastOne(d, hn::Load(d, rec + lanes));
+                const V tz = Log2AtLeastOne(d, hn::Load(d, rec + 2 * lanes));
+                const V e = hn::Add(hn::Load(d, rec), hn::MulAdd(band_z, tz, hn::Mul(band_y, ty)));
+                hn::Store(Exp2NonPositive(d, hn::Neg(e)), d, rec);
+                if constexpr (kT) hn::Store(ty, d, rec + lanes), hn::Store(tz, d, rec + 2 * lanes);
+            }
 
         // Pass 2: the weighted sums; the centre contributes w_c = tau with zero differences.
         // The slope features' sums take a pass of their own, to stay in registers.
@@ -376,6 +388,7 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
             HWY_ALIGN float lane_loss[kMaxLanes];
             hn::Store(pixel_loss, d, lane_loss);
             for (int i = 0; i < valid; ++i) loss += lane_loss[i];
+            if (job.pixel_loss) StoreLanes(d, pixel_loss, job.pixel_loss + x0, valid);
 
             // G = dL/dg
             const V gs = hn::Mul(hn::Set(d, 2.0f * job.loss_scale), den_inv);
@@ -516,24 +529,38 @@ ParamLayout ParamLayout::make(Setting setting, const Features& f) {
 
 namespace {
 
-// Runs one kernel row per image row of the region, in parallel; per-row losses are summed
-// afterwards in row order so the total does not depend on the thread count.
-double run_rows(detail::RowJob base, const Region& region, unsigned flags) {
-    std::vector<double> row_loss(size_t(region.height), 0.0);
-#pragma omp parallel for schedule(static)
-    for (int j = 0; j < region.height; ++j) {
+// Runs the kernel on each span of centre pixels (inside `region`, which the planes of
+// params, out, grad and pixel_loss cover), in parallel; per-span losses are summed
+// afterwards in span order so the total does not depend on the thread count.
+double run_spans(detail::RowJob base, const Region& region, const std::vector<RowSpan>& spans,
+                 unsigned flags) {
+    std::vector<double> span_loss(spans.size(), 0.0);
+#pragma omp parallel for schedule(dynamic, 4)
+    for (size_t i = 0; i < spans.size(); ++i) {
+        const RowSpan& span = spans[i];
+        const std::ptrdiff_t at =
+            std::ptrdiff_t(span.y - region.y) * region.width + (span.x - region.x);
         detail::RowJob job = base;
-        job.x = region.x;
-        job.y = region.y + j;
-        job.count = region.width;
-        job.params = base.params + std::ptrdiff_t(j) * region.width;
-        if (job.out) job.out = base.out + std::ptrdiff_t(j) * region.width;
-        if (job.grad) job.grad = base.grad + std::ptrdiff_t(j) * region.width;
-        row_loss[size_t(j)] = HWY_DYNAMIC_DISPATCH(CombineRow)(job, flags);
+        job.x = span.x;
+        job.y = span.y;
+        job.count = span.count;
+        job.params = base.params + at;
+        if (job.out) job.out = base.out + at;
+        if (job.grad) job.grad = base.grad + at;
+        if (job.pixel_loss) job.pixel_loss = base.pixel_loss + at;
+        span_loss[i] = HWY_DYNAMIC_DISPATCH(CombineRow)(job, flags);
     }
     double total = 0.0;
-    for (double l : row_loss) total += l;
+    for (double l : span_loss) total += l;
     return total;
+}
+
+// Every row of the region as one span.
+std::vector<RowSpan> rows_of(const Region& region) {
+    std::vector<RowSpan> spans(size_t(region.height));
+    for (int j = 0; j < region.height; ++j)
+        spans[size_t(j)] = RowSpan{region.x, region.y + j, region.width};
+    return spans;
 }
 
 // The layout may leave out features the frame holds, never read one it lacks.
@@ -554,6 +581,14 @@ void check_window(const HalfFrame& half, int window, const Region& region) {
                                     " reads past the frame's extended domain");
 }
 
+void check_spans(const Region& region, const std::vector<RowSpan>& spans) {
+    for (const RowSpan& s : spans)
+        if (s.count < 0 || s.x < region.x || s.x + s.count > region.x + region.width ||
+            s.y < region.y || s.y >= region.y + region.height)
+            throw std::invalid_argument("combination: a span of row " + std::to_string(s.y) +
+                                        " lies outside the parameters' region");
+}
+
 }  // namespace
 
 void combine(float* out, const HalfFrame& half, const ParamLayout& layout, int window,
@@ -567,14 +602,22 @@ void combine(float* out, const HalfFrame& half, const ParamLayout& layout, int w
     job.params = params;
     job.plane_stride = std::ptrdiff_t(region.width) * region.height;
     job.out = out;
-    run_rows(job, region, detail::kernel_flags(layout, false));
+    run_spans(job, region, rows_of(region), detail::kernel_flags(layout, false));
 }
 
 double combine_train(float* grad, const HalfFrame& half, const HalfFrame& other,
                      const ParamLayout& layout, int window, const Region& region,
                      const float* params, float loss_scale) {
+    return combine_train(grad, nullptr, half, other, layout, window, region, rows_of(region),
+                         params, loss_scale);
+}
+
+double combine_train(float* grad, float* pixel_loss, const HalfFrame& half, const HalfFrame& other,
+                     const ParamLayout& layout, int window, const Region& region,
+                     const std::vector<RowSpan>& spans, const float* params, float loss_scale) {
     check_features(layout, half);
     check_window(half, window, region);
+    check_spans(region, spans);
     detail::RowJob job;
     job.half = &half;
     job.other = &other;
@@ -583,8 +626,9 @@ double combine_train(float* grad, const HalfFrame& half, const HalfFrame& other,
     job.params = params;
     job.plane_stride = std::ptrdiff_t(region.width) * region.height;
     job.grad = grad;
+    job.pixel_loss = pixel_loss;
     job.loss_scale = loss_scale;
-    return run_rows(job, region, detail::kernel_flags(layout, true));
+    return run_spans(job, region, spans, detail::kernel_flags(layout, true));
 }
 
 double combination_flops_per_neighbour(const ParamLayout& l, bool train) {

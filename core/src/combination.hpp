@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "half_frame.hpp"
 #include "sspc/options.hpp"
@@ -44,6 +45,19 @@ void combine(float* out, const HalfFrame& half, const ParamLayout& layout, int w
 double combine_train(float* grad, const HalfFrame& half, const HalfFrame& other,
                      const ParamLayout& layout, int window, const Region& region,
                      const float* params, float loss_scale);
+
+/// A run of `count` centre pixels of row `y` from column `x` (image coordinates).
+struct RowSpan {
+    int x = 0, y = 0, count = 0;
+};
+
+/// The training pass on `spans` only, each inside `region` (which params and grad cover, as
+/// above): grad, and `pixel_loss` (optional: one region-sized plane of each pixel's term of
+/// the sum, unscaled), are written at the spans' pixels and nowhere else. Returns the spans'
+/// sum, in span order.
+double combine_train(float* grad, float* pixel_loss, const HalfFrame& half, const HalfFrame& other,
+                     const ParamLayout& layout, int window, const Region& region,
+                     const std::vector<RowSpan>& spans, const float* params, float loss_scale);
 
 /// Floating-point operations per centre pixel and neighbour of the kernel, for the
 /// benchmarks' GFLOP/s (counted from the kernel's arithmetic, exp and log as their

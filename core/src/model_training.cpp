@@ -76,41 +76,74 @@ struct Trainer {
     ParameterNetwork& network;
     StageTimer& timer;
     RunProgress& progress;
-    std::vector<float> input, grad;
+    std::vector<float> input, grad, pixel_loss;
 
     // One Adam step on the patches `batch` (indices into `patches`); `loss` receives
     // L = 0.5 mean(A vs y_B) + 0.5 mean(B vs y_A). The 2n patch images (A's, then B's) go
     // through network and combination a few at a time, their gradients accumulating, so
-    // that every activation stays in cache: the same step as one big batch, faster. Each
-    // pass is a checkpoint; false when the run was cancelled (no step taken).
+    // that every activation stays in cache: the same step as one big batch, faster. Where
+    // patches of the step overlap away from their borders, the combination's result is
+    // taken from the first (shared_interiors), so every image's gradient is kept for the
+    // step. Each pass is a checkpoint; false when the run was cancelled (no step taken).
     bool step(const std::vector<int>& batch, double& loss) {
         const HalfFrame &a = frame.a, &b = frame.b;
         const int n = int(batch.size()), p = options.patch_size;
         const size_t in_size = size_t(network.padded_inputs()) * p * p;
-        const size_t out_size = size_t(layout.count) * p * p;
+        const size_t plane = size_t(p) * p, out_size = size_t(layout.count) * plane;
         const int per_pass = std::min(kImagesPerNetworkPass, 2 * n);
         input.resize(per_pass * in_size, 0.0f);  // padding channels stay zero
-        grad.resize(per_pass * out_size);
+        grad.resize(2 * n * out_size);
+        pixel_loss.resize(2 * n * plane);
         const float scale = float(0.5 / (double(n) * p * p * 3));
+        // Image i of the 2n is patch batch[i % n] of half A (i < n) or of half B; both
+        // halves' patches lie alike, so they share one plan of runs.
+        std::vector<Region> regions(static_cast<size_t>(n));
+        for (int i = 0; i < n; ++i) regions[size_t(i)] = patches[size_t(batch[size_t(i)])];
+        const auto runs = shared_interiors(regions, network.receptive_radius());
         double sum = 0.0;
-        // Image i of the 2n is patch batch[i % n] of half A (i < n) or of half B.
-        auto patch = [&](int i) { return patches[size_t(batch[size_t(i % n)])]; };
         for (int first = 0; first < 2 * n; first += per_pass) {
             const int count = std::min(per_pass, 2 * n - first);
 #pragma omp parallel for schedule(static)
             for (int i = 0; i < count; ++i)
                 gather_network_input(input.data() + i * in_size, first + i < n ? a : b, planes,
-                                     patch(first + i));
+                                     regions[size_t((first + i) % n)]);
             timer.lap("training: gather");
             const float* params = network.forward(input.data(), count, p, p, true);
             timer.lap("training: network forward");
             for (int i = 0; i < count; ++i) {
-                const bool is_a = first + i < n;
-                sum += combine_train(grad.data() + i * out_size, is_a ? a : b, is_a ? b : a, layout,
-                                     window, patch(first + i), params + i * out_size, scale);
+                const int image = first + i, half_first = image < n ? 0 : n;
+                const bool is_a = image < n;
+                const Region& r = regions[size_t(image % n)];
+                const std::vector<PatchRun>& image_runs = runs[size_t(image % n)];
+                float* g = grad.data() + image * out_size;
+                float* l = pixel_loss.data() + image * plane;
+                std::vector<RowSpan> computed;
+                for (const PatchRun& run : image_runs)
+                    if (run.source < 0) computed.push_back({run.x, run.y, run.count});
+                combine_train(g, l, is_a ? a : b, is_a ? b : a, layout, window, r, computed,
+                              params + i * out_size, scale);
+                for (const PatchRun& run : image_runs) {
+                    if (run.source < 0) continue;
+                    const Region& from = regions[size_t(run.source)];
+                    const size_t at = size_t(run.y - r.y) * p + size_t(run.x - r.x);
+                    const size_t from_at = size_t(run.y - from.y) * p + size_t(run.x - from.x);
+                    const float* fg = grad.data() + (half_first + run.source) * out_size;
+                    const float* fl = pixel_loss.data() + (half_first + run.source) * plane;
+                    for (int c = 0; c < layout.count; ++c)
+                        std::copy_n(fg + c * plane + from_at, run.count, g + c * plane + at);
+                    std::copy_n(fl + from_at, run.count, l + at);
+                }
+                // The image's loss, summed as the kernel sums it: rows, then their total.
+                double image_loss = 0.0;
+                for (int y = 0; y < p; ++y) {
+                    double row = 0.0;
+                    for (int x = 0; x < p; ++x) row += l[size_t(y) * p + x];
+                    image_loss += row;
+                }
+                sum += image_loss;
             }
             timer.lap("training: combination");
-            network.backward(grad.data(), options.deterministic);
+            network.backward(grad.data() + first * out_size, options.deterministic);
             timer.lap("training: network backward");
             if (!progress.checkpoint()) return false;
         }
@@ -369,7 +402,7 @@ bool train_network(TrainedModel& result, const Frame& frame, const Options& opti
                 scored[size_t(y) * width + x] = folds.fold_of_pixel(x, y) == 1 - k;
     }
     Trainer trainer{frame,   layout, options,  model.window, planes, patches,
-                    network, timer,  progress, {},           {}};
+                    network, timer,  progress, {},           {},     {}};
     const int count = int(patches.size());
     SplitMix64 rng(seed ^ 0x5EEDC0FFEEull);  // a stream apart from the initialisation
     if (options.warmup_step) {

@@ -36,6 +36,26 @@ tag layout_tag(const memory::desc& desc, const memory::dims& dims) {
     throw std::runtime_error("parameter network: oneDNN chose an unsupported activation layout");
 }
 
+// Adds the bias to one channel block of kBlock channels over `plane` pixels, `used` of them
+// real, and for a hidden layer applies the ReLU. Full blocks have a loop of fixed width.
+template <int kBlock>
+void add_bias_block(float* p, memory::dim plane, memory::dim used, const float* bias, bool relu) {
+    if (used < kBlock) {  // the last block, with padding channels that stay 0
+        for (memory::dim i = 0; i < plane; ++i, p += kBlock)
+            for (memory::dim c = 0; c < used; ++c)
+                p[c] = relu ? std::max(p[c] + bias[c], 0.0f) : p[c] + bias[c];
+        return;
+    }
+    float b[kBlock];
+    std::copy(bias, bias + kBlock, b);
+    if (relu)
+        for (memory::dim i = 0; i < plane; ++i, p += kBlock)
+            for (int c = 0; c < kBlock; ++c) p[c] = std::max(p[c] + b[c], 0.0f);
+    else
+        for (memory::dim i = 0; i < plane; ++i, p += kBlock)
+            for (int c = 0; c < kBlock; ++c) p[c] += b[c];
+}
+
 // Adds the bias to an activation (tag t: nchw or channel blocks of 8 or 16) and, for a
 // hidden layer, applies the ReLU; padding channels of the last block stay as they are (0).
 void add_bias(float* data, const memory::dims& dims, tag t, const float* bias, bool relu) {
@@ -47,19 +67,61 @@ void add_bias(float* data, const memory::dims& dims, tag t, const float* bias, b
         for (memory::dim b = 0; b < blocks; ++b) {
             float* p = data + (n * blocks + b) * plane * block;
             const memory::dim used = std::min(block, channels - b * block);
-            for (memory::dim i = 0; i < plane; ++i, p += block)
-                for (memory::dim c = 0; c < used; ++c) {
-                    const float v = p[c] + bias[b * block + c];
-                    p[c] = relu ? std::max(v, 0.0f) : v;
-                }
+            const float* bb = bias + b * block;
+            if (block == 16)
+                add_bias_block<16>(p, plane, used, bb, relu);
+            else if (block == 8)
+                add_bias_block<8>(p, plane, used, bb, relu);
+            else
+                add_bias_block<1>(p, plane, used, bb, relu);
         }
 }
 
-// The gradient through ReLU, from its output: zero where the unit was off. Written as a
-// select, not a conditional store, so that it vectorises on every target.
-void relu_backward(float* diff, const float* activation, size_t count) {
-#pragma omp parallel for simd schedule(static)
-    for (size_t i = 0; i < count; ++i) diff[i] = activation[i] > 0.0f ? diff[i] : 0.0f;
+// Channels of one pixel that lie together in an activation layout, one such block's pixels
+// after another (nhwc: all of them, one block; nchw: 1).
+constexpr memory::dim kMaxChannelBlock = 64;
+memory::dim channel_block(tag t, memory::dim channels) {
+    memory::dim block = 0;
+    if (t == tag::nChw16c)
+        block = 16;
+    else if (t == tag::nChw8c)
+        block = 8;
+    else if (t == tag::nChw4c)
+        block = 4;
+    else if (t == tag::nchw)
+        block = 1;
+    else if (t == tag::nhwc)
+        block = channels;
+    if (block < 1 || block > kMaxChannelBlock)
+        throw std::runtime_error("parameter network: no backward pass for this layout");
+    return block;
+}
+
+// One image's pass back through a layer's output (channel blocks of `block` over `plane`
+// pixels): for a hidden layer (activation given) through its ReLU, zero where the unit was
+// off; then the bias gradient, each channel's sum over the pixels in a fixed order (four
+// interleaved partial sums, so that the adds do not wait on each other). Inlined with a
+// constant block where the layout has one, so that the pixel loop vectorises.
+[[gnu::always_inline]] inline void relu_bias_backward(float* diff, const float* activation,
+                                                      memory::dim channels, memory::dim plane,
+                                                      memory::dim block, float* bias_gradient) {
+    constexpr int kPartial = 4;
+    for (memory::dim b = 0; b * block < channels; ++b) {
+        float* p = diff + b * plane * block;
+        if (activation) {
+            const float* a = activation + b * plane * block;
+            for (memory::dim i = 0; i < plane * block; ++i) p[i] = a[i] > 0.0f ? p[i] : 0.0f;
+        }
+        float sums[kPartial][kMaxChannelBlock] = {};
+        memory::dim i = 0;
+        for (; i + kPartial <= plane; i += kPartial)
+            for (int k = 0; k < kPartial; ++k)
+                for (memory::dim c = 0; c < block; ++c) sums[k][c] += p[(i + k) * block + c];
+        for (; i < plane; ++i)
+            for (memory::dim c = 0; c < block; ++c) sums[0][c] += p[i * block + c];
+        for (memory::dim c = 0; c < block && b * block + c < channels; ++c)
+            bias_gradient[b * block + c] = (sums[0][c] + sums[1][c]) + (sums[2][c] + sums[3][c]);
+    }
 }
 
 }  // namespace
@@ -88,8 +150,8 @@ struct Plan {
         memory bwd_data_weights, diff_src;  // diff_src aliases the previous layer's diff_dst
         dnnl::convolution_backward_weights bwd_weights;
         memory bwd_src;  // the source in the weight gradient's layout (often = src)
-        memory diff_dst, diff_weights, diff_bias;
-        // deterministic mode: one image at a time, single-threaded, fixed-order sum
+        memory diff_dst, diff_weights;
+        // the per-image path: one image at a time, single-threaded, fixed-order sum
         dnnl::convolution_backward_weights bwd_weights_one;
         memory::desc src_one, diff_dst_one;
         memory::desc diff_weights_one, scratchpad_one;
@@ -100,6 +162,9 @@ struct Plan {
     std::vector<Step> steps;
     int weights_version = -1;
     memory scratchpad;  // shared by every primitive of the plan (they run one at a time)
+    // The per-image weight gradients' scratchpads, one per thread, of the largest layer's size.
+    std::vector<memory> thread_scratchpads;
+    size_t scratchpad_one_bytes = 0;
 };
 
 struct ParameterNetwork::Impl {
@@ -110,7 +175,9 @@ struct ParameterNetwork::Impl {
     Plan* last_training = nullptr;
     int version = 0;  // bumped by every Adam step: reorders of master weights are cached
     int adam_t = 0;
-    std::vector<float> plain_gradient;  // one layer's gradient of one backward pass, OIHW
+    std::vector<float> plain_gradient;       // one layer's gradient of one backward pass, OIHW
+    std::vector<float> per_image_gradients;  // the per-image path's, blocked, then summed
+    std::vector<float> per_image_bias;       // each image's bias gradient, then summed
     int logical_inputs = 0;
 
     Plan& plan_for(int batch, int height, int width, bool training);
@@ -176,6 +243,8 @@ double ParameterNetwork::inference_bytes_per_pixel(int batch) const {
     const double floats = 2.0 * first.in + activations * hidden + blocked(last.out) + last.out;
     return floats * sizeof(float) * batch;
 }
+
+int ParameterNetwork::receptive_radius() const { return int(impl_->layers.size()); }
 
 double ParameterNetwork::macs_per_pixel() const {
     double m = 0;
@@ -406,12 +475,13 @@ Plan& ParameterNetwork::Impl::plan_for(int batch, int height, int width, bool tr
                 s.diff_src = plan.steps[l - 1].diff_dst;
             }
             // The weight gradient may want its source in another layout than the forward
-            // (the first layer's plain NCHW input has only a reference implementation).
+            // (the first layer's plain NCHW input has only a reference implementation). Its
+            // bias gradient is ours (backward()), in the ReLU's pass over the same data.
             const memory::dims src_dims = {batch, layer.in, height, width};
             const auto bwd_weights_pd = convolution_backward_weights::primitive_desc(
                 convolution_backward_weights::desc(
                     algorithm::convolution_direct, memory::desc(src_dims, dt::f32, tag::any),
-                    weights_any, bias_desc, dst_desc, strides, padding, padding),
+                    weights_any, dst_desc, strides, padding, padding),
                 own_scratchpad, engine, s.fwd_pd);
             s.bwd_weights = convolution_backward_weights(bwd_weights_pd);
             scratchpad_bytes =
@@ -419,7 +489,6 @@ Plan& ParameterNetwork::Impl::plan_for(int batch, int height, int width, bool tr
             const memory::desc src_used = bwd_weights_pd.src_desc();
             s.bwd_src = src_used == s.src.get_desc() ? s.src : memory(src_used, engine);
             s.diff_weights = memory(bwd_weights_pd.diff_weights_desc(), engine);
-            s.diff_bias = memory(bias_desc, engine);
 
             // Deterministic variant: planned for one thread (oneDNN fixes its work split, and
             // its barriers, when the primitive is created), run one image per OpenMP thread,
@@ -438,12 +507,14 @@ Plan& ParameterNetwork::Impl::plan_for(int batch, int height, int width, bool tr
                 // Concurrent executions: each thread brings its own scratchpad.
                 auto one_pd = convolution_backward_weights::primitive_desc(
                     convolution_backward_weights::desc(algorithm::convolution_direct, s.src_one,
-                                                       weights_any, bias_desc, s.diff_dst_one,
-                                                       strides, padding, padding),
+                                                       weights_any, s.diff_dst_one, strides,
+                                                       padding, padding),
                     own_scratchpad, engine, one_fwd);
                 s.bwd_weights_one = convolution_backward_weights(one_pd);
                 s.diff_weights_one = one_pd.diff_weights_desc();
                 s.scratchpad_one = one_pd.scratchpad_desc();
+                plan.scratchpad_one_bytes =
+                    std::max(plan.scratchpad_one_bytes, s.scratchpad_one.get_size());
             }
         }
         src_desc = s.fwd_pd.dst_desc();
@@ -526,70 +597,97 @@ void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
     Plan& plan = *m.last_training;
     plan.user_grad_output.set_data_handle(const_cast<float*>(grad_output));
     m.reorder(plan.user_grad_output, plan.steps.back().diff_dst);
+    // Weight gradients image by image, each single-threaded, when the images share evenly
+    // among the threads (faster than oneDNN's batch split there, benchmarks/RESULTS.md) or
+    // when asked for bits that do not depend on the thread count.
+    const int threads = omp_get_max_threads();
+    const bool per_image = deterministic || plan.batch % threads == 0;
+    if (per_image)
+        while (plan.thread_scratchpads.size() < size_t(threads))
+            plan.thread_scratchpads.emplace_back(
+                memory::desc({memory::dim(std::max<size_t>(plan.scratchpad_one_bytes, 1))}, dt::u8,
+                             tag::x),
+                m.engine);
 
     for (size_t l = m.layers.size(); l-- > 0;) {
         Plan::Step& s = plan.steps[l];
         Layer& layer = m.layers[l];
-        if (l + 1 < m.layers.size())  // through this layer's ReLU
-            relu_backward(static_cast<float*>(s.diff_dst.get_data_handle()),
-                          static_cast<const float*>(s.dst.get_data_handle()),
-                          s.dst.get_desc().get_size() / sizeof(float));
+        // Through this layer's ReLU and its bias, image by image; the bias gradients are
+        // summed in image order below.
+        const int batch = plan.batch;
+        const memory::dims dims = s.diff_dst.get_desc().dims();
+        const memory::dim block = channel_block(layout_tag(s.diff_dst.get_desc(), dims), layer.out);
+        const memory::dim plane = dims[2] * dims[3];
+        const size_t image_floats = s.diff_dst.get_desc().get_size() / sizeof(float) / batch;
+        float* diff_base = static_cast<float*>(s.diff_dst.get_data_handle());
+        const float* dst_base =
+            l + 1 < m.layers.size() ? static_cast<const float*>(s.dst.get_data_handle()) : nullptr;
+        std::vector<float>& bias_sums = m.per_image_bias;
+        bias_sums.resize(size_t(batch) * size_t(layer.out));
+#pragma omp parallel for schedule(static)
+        for (int n = 0; n < batch; ++n) {
+            float* diff = diff_base + size_t(n) * image_floats;
+            const float* act = dst_base ? dst_base + size_t(n) * image_floats : nullptr;
+            float* sums = bias_sums.data() + size_t(n) * size_t(layer.out);
+            if (block == 16)
+                relu_bias_backward(diff, act, layer.out, plane, 16, sums);
+            else if (block == 8)
+                relu_bias_backward(diff, act, layer.out, plane, 8, sums);
+            else
+                relu_bias_backward(diff, act, layer.out, plane, block, sums);
+        }
+        for (int n = 0; n < batch; ++n)
+            for (int i = 0; i < layer.out; ++i)
+                layer.grad_bias[size_t(i)] += bias_sums[size_t(n) * size_t(layer.out) + size_t(i)];
         // This pass's weight gradient in OIHW, added to the accumulated one below.
         std::vector<float>& plain = m.plain_gradient;
         plain.resize(layer.grad_weights.size());
         memory plain_memory({layer.weight_dims(), dt::f32, tag::oihw}, m.engine, plain.data());
         if (s.bwd_src != s.src) m.reorder(s.src, s.bwd_src);
-        if (!deterministic) {
+        if (!per_image) {
             s.bwd_weights.execute(m.stream, {{DNNL_ARG_SRC, s.bwd_src},
                                              {DNNL_ARG_DIFF_DST, s.diff_dst},
                                              {DNNL_ARG_DIFF_WEIGHTS, s.diff_weights},
-                                             {DNNL_ARG_DIFF_BIAS, s.diff_bias},
                                              {DNNL_ARG_SCRATCHPAD, plan.scratchpad}});
             m.reorder(s.diff_weights, plain_memory);
-            m.stream.wait();
-            for (size_t i = 0; i < plain.size(); ++i) layer.grad_weights[i] += plain[i];
-            const float* db = static_cast<const float*>(s.diff_bias.get_data_handle());
-            for (int i = 0; i < layer.out; ++i) layer.grad_bias[size_t(i)] += db[i];
         } else {
-            // Per-image gradients in parallel, each single-threaded, then summed in image order.
-            const int batch = plan.batch;
-            const size_t blocked_bytes = s.diff_weights_one.get_size();
-            const size_t stride =
-                (blocked_bytes + sizeof(float) - 1) / sizeof(float) + size_t(layer.out);
-            std::vector<float> per_image(size_t(batch) * stride);
+            // Each image's gradient by one thread, then their sum in image order (in the
+            // primitive's blocked layout: one reorder per layer, not one per image).
+            const size_t stride = s.diff_weights_one.get_size() / sizeof(float);
+            std::vector<float>& per_image_sums = m.per_image_gradients;
+            per_image_sums.resize(size_t(batch) * stride);
             const size_t src_bytes = s.bwd_src.get_desc().get_size() / size_t(batch);
             const size_t dst_bytes = s.diff_dst.get_desc().get_size() / size_t(batch);
             char* src_base = static_cast<char*>(s.bwd_src.get_data_handle());
             char* dst_base = static_cast<char*>(s.diff_dst.get_data_handle());
-            const memory::desc bias_desc({layer.out}, dt::f32, tag::a);
 #pragma omp parallel
             {
                 dnnl::stream stream(m.engine);
-                memory scratchpad(s.scratchpad_one, m.engine);
+                const memory scratchpad(
+                    s.scratchpad_one, m.engine,
+                    plan.thread_scratchpads[size_t(omp_get_thread_num())].get_data_handle());
 #pragma omp for schedule(static)
                 for (int n = 0; n < batch; ++n) {
-                    float* out = per_image.data() + size_t(n) * stride;
+                    float* out = per_image_sums.data() + size_t(n) * stride;
                     s.bwd_weights_one.execute(
                         stream,
                         {{DNNL_ARG_SRC, memory(s.src_one, m.engine, src_base + n * src_bytes)},
                          {DNNL_ARG_DIFF_DST,
                           memory(s.diff_dst_one, m.engine, dst_base + n * dst_bytes)},
                          {DNNL_ARG_DIFF_WEIGHTS, memory(s.diff_weights_one, m.engine, out)},
-                         {DNNL_ARG_DIFF_BIAS,
-                          memory(bias_desc, m.engine, out + stride - size_t(layer.out))},
                          {DNNL_ARG_SCRATCHPAD, scratchpad}});
                     stream.wait();
                 }
             }
-            for (int n = 0; n < batch; ++n) {
-                float* g = per_image.data() + size_t(n) * stride;
-                m.reorder(memory(s.diff_weights_one, m.engine, g), plain_memory);
-                m.stream.wait();
-                for (size_t i = 0; i < plain.size(); ++i) layer.grad_weights[i] += plain[i];
-                const float* bias = g + stride - size_t(layer.out);
-                for (int i = 0; i < layer.out; ++i) layer.grad_bias[size_t(i)] += bias[i];
+            float* total = per_image_sums.data();
+            for (int n = 1; n < batch; ++n) {
+                const float* g = per_image_sums.data() + size_t(n) * stride;
+                for (size_t i = 0; i < stride; ++i) total[i] += g[i];
             }
+            m.reorder(memory(s.diff_weights_one, m.engine, total), plain_memory);
         }
+        m.stream.wait();
+        for (size_t i = 0; i < plain.size(); ++i) layer.grad_weights[i] += plain[i];
         if (l > 0) {
             s.bwd_data.execute(m.stream, {{DNNL_ARG_DIFF_DST, s.diff_dst},
                                           {DNNL_ARG_WEIGHTS, s.bwd_data_weights},

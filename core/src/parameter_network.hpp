@@ -32,7 +32,8 @@ class ParameterNetwork {
     /// Back-propagates d(loss)/d(outputs) (NCHW, the shape of the last training forward())
     /// and adds the weight gradients to the accumulated ones, so that a batch can be passed
     /// through the network in several smaller pieces. `deterministic`: fixed-order
-    /// reduction over the images, so the gradients do not depend on the thread count.
+    /// reduction over the images, so the gradients do not depend on the thread count (chosen
+    /// without it too where the batch divides evenly among the threads: it is faster there).
     void backward(const float* grad_output, bool deterministic);
 
     /// One Adam step (beta1 0.9, beta2 0.999, eps 1e-7, Keras' bias correction) with the
@@ -50,6 +51,9 @@ class ParameterNetwork {
     /// Bytes per pixel that an inference forward() of `batch` images allocates (the input,
     /// its blocked copy, the activations it alternates between, the outputs).
     double inference_bytes_per_pixel(int batch) const;
+    /// How far an output pixel sees: one pixel per 3×3 layer. An output at least this far
+    /// inside an image depends on no zero padding.
+    int receptive_radius() const;
     /// Multiply-adds per pixel of one forward pass, padding excluded (for FLOP counts).
     double macs_per_pixel() const;
 

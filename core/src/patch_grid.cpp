@@ -16,6 +16,31 @@ std::vector<Region> patch_grid(int width, int height, int size, int stride) {
     return patches;
 }
 
+std::vector<std::vector<PatchRun>> shared_interiors(const std::vector<Region>& patches,
+                                                    int margin) {
+    auto deep_inside = [margin](const Region& r, int x, int y) {
+        return x >= r.x + margin && x < r.x + r.width - margin && y >= r.y + margin &&
+               y < r.y + r.height - margin;
+    };
+    std::vector<std::vector<PatchRun>> runs(patches.size());
+    for (size_t i = 0; i < patches.size(); ++i) {
+        const Region& p = patches[i];
+        std::vector<PatchRun>& out = runs[i];
+        for (int y = p.y; y < p.y + p.height; ++y)
+            for (int x = p.x; x < p.x + p.width; ++x) {
+                int source = -1;
+                if (deep_inside(p, x, y))
+                    for (size_t j = 0; j < i && source < 0; ++j)
+                        if (deep_inside(patches[j], x, y)) source = int(j);
+                if (!out.empty() && out.back().y == y && out.back().source == source)
+                    ++out.back().count;
+                else
+                    out.push_back({x, y, 1, source});
+            }
+    }
+    return runs;
+}
+
 Region patch_domain(int width, int height, int size, int stride, int margin) {
     int x0 = 0, y0 = 0, x1 = width, y1 = height;
     for (const Region& p : patch_grid(width, height, size, stride)) {

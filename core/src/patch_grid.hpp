@@ -14,6 +14,21 @@ namespace sspc {
 /// Patches are listed row-major (index = py * nX + px).
 std::vector<Region> patch_grid(int width, int height, int size, int stride);
 
+/// A run of `count` pixels of one patch, row `y` from column `x` (image coordinates), that
+/// the patch computes itself (source -1) or takes from the earlier patch `source`.
+struct PatchRun {
+    int x = 0, y = 0, count = 0;
+    int source = -1;
+};
+
+/// For the patches of one training step, in the order it visits them: which pixels each
+/// must compute and which it may take from an earlier one. The network's output at a pixel
+/// lying `margin` (its receptive radius) or more inside two patches is the same in both
+/// (no zero padding reaches it), and so is the combination's result there (its window and
+/// target read the frame at image coordinates); such a pixel is taken from the first patch
+/// that has it that far inside. Each patch's runs cover it row by row, left to right.
+std::vector<std::vector<PatchRun>> shared_interiors(const std::vector<Region>& patches, int margin);
+
 /// The smallest rectangle containing every patch and the image, grown by `margin` pixels.
 Region patch_domain(int width, int height, int size, int stride, int margin);
 
