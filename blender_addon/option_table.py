@@ -87,8 +87,9 @@ OPTIONS = {
         "min": None,
         "max": None,
         "doc": (
-            "the same bits whatever the thread count (fixed-order reductions;"
-            " a little slower)"),
+            "the same bits whatever the thread count (weight gradients image "
+            "by image, summed in a fixed order; slower only where the threads"
+            " do not divide a network pass's images)"),
     },
     "use_albedo": {
         "type": "bool",

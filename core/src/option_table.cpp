@@ -58,7 +58,9 @@ const std::vector<Row>& rows() {
             "seed of the network initialisation and the patch shuffling"),
         row("threads", &Options::threads, 0, kNoMax, "worker threads (0: all cores)"),
         row("deterministic", &Options::deterministic, 0, 0,
-            "the same bits whatever the thread count (fixed-order reductions; a little slower)"),
+            "the same bits whatever the thread count (weight gradients image by image, summed "
+            "in a fixed order; slower only where the threads do not divide a network pass's "
+            "images)"),
         row("use_albedo", &Options::use_albedo, 0, 0, "use the albedo buffers (Denoising Albedo)"),
         row("use_normal", &Options::use_normal, 0, 0, "use the normal buffers (Denoising Normal)"),
         row("use_visibility", &Options::use_visibility, 0, 0,

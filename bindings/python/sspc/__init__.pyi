@@ -49,7 +49,8 @@ class Options:
     threads: int
     """Worker threads (0: all cores)."""
     deterministic: bool
-    """The same bits whatever the thread count (fixed-order reductions; a little slower)."""
+    """The same bits whatever the thread count (weight gradients image by image, summed in a
+    fixed order; slower only where the threads do not divide a network pass's images)."""
     use_albedo: bool
     """Use the albedo buffers (Denoising Albedo)."""
     use_normal: bool
