@@ -431,7 +431,6 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
                 const V cz0 = hn::Mul(G0, bz0), cz1 = hn::Mul(G1, bz1), cz2 = hn::Mul(G2, bz2);
                 const V ca0 = hn::Mul(G0, ba0), ca1 = hn::Mul(G1, ba1), ca2 = hn::Mul(G2, ba2);
                 const V cn0 = hn::Mul(G0, bn0), cn1 = hn::Mul(G1, bn1), cn2 = hn::Mul(G2, bn2);
-                float* end = scratch.get();
                 for_each_neighbour([&](const auto& p, int k, float* rec) {
                     V q = hn::MulAdd(
                         G2, hn::LoadU(d, p[kNoisyB] + k),
@@ -451,11 +450,10 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
                         q = hn::NegMulAdd(cn2, diff(p[kNormalZ], k, nc2), q);
                     }
                     hn::Store(hn::Mul(hn::Load(d, rec), q), d, rec);
-                    end = rec + kRecord * lanes;
                 });
                 // sum_i d_ij s_i per term j.
                 V Sy = zero, Sz = zero, Sa = zero, Sn = zero, Sv = zero;
-                for (const float* p = scratch.get(); p != end; p += kRecord * lanes) {
+                for (const float* p = scratch.get(); p != scratch_end; p += kRecord * lanes) {
                     const V si = hn::Load(d, p);
                     Sy = hn::MulAdd(si, hn::Load(d, p + lanes), Sy);
                     Sz = hn::MulAdd(si, hn::Load(d, p + 2 * lanes), Sz);

@@ -36,47 +36,6 @@ tag layout_tag(const memory::desc& desc, const memory::dims& dims) {
     throw std::runtime_error("parameter network: oneDNN chose an unsupported activation layout");
 }
 
-// Adds the bias to one channel block of kBlock channels over `plane` pixels, `used` of them
-// real, and for a hidden layer applies the ReLU. Full blocks have a loop of fixed width.
-template <int kBlock>
-void add_bias_block(float* p, memory::dim plane, memory::dim used, const float* bias, bool relu) {
-    if (used < kBlock) {  // the last block, with padding channels that stay 0
-        for (memory::dim i = 0; i < plane; ++i, p += kBlock)
-            for (memory::dim c = 0; c < used; ++c)
-                p[c] = relu ? std::max(p[c] + bias[c], 0.0f) : p[c] + bias[c];
-        return;
-    }
-    float b[kBlock];
-    std::copy(bias, bias + kBlock, b);
-    if (relu)
-        for (memory::dim i = 0; i < plane; ++i, p += kBlock)
-            for (int c = 0; c < kBlock; ++c) p[c] = std::max(p[c] + b[c], 0.0f);
-    else
-        for (memory::dim i = 0; i < plane; ++i, p += kBlock)
-            for (int c = 0; c < kBlock; ++c) p[c] += b[c];
-}
-
-// Adds the bias to an activation (tag t: nchw or channel blocks of 8 or 16) and, for a
-// hidden layer, applies the ReLU; padding channels of the last block stay as they are (0).
-void add_bias(float* data, const memory::dims& dims, tag t, const float* bias, bool relu) {
-    const memory::dim batch = dims[0], channels = dims[1], plane = dims[2] * dims[3];
-    const memory::dim block = t == tag::nChw16c ? 16 : t == tag::nChw8c ? 8 : 1;
-    const memory::dim blocks = (channels + block - 1) / block;
-#pragma omp parallel for collapse(2) schedule(static)
-    for (memory::dim n = 0; n < batch; ++n)
-        for (memory::dim b = 0; b < blocks; ++b) {
-            float* p = data + (n * blocks + b) * plane * block;
-            const memory::dim used = std::min(block, channels - b * block);
-            const float* bb = bias + b * block;
-            if (block == 16)
-                add_bias_block<16>(p, plane, used, bb, relu);
-            else if (block == 8)
-                add_bias_block<8>(p, plane, used, bb, relu);
-            else
-                add_bias_block<1>(p, plane, used, bb, relu);
-        }
-}
-
 // Channels of one pixel that lie together in an activation layout, one such block's pixels
 // after another (nhwc: all of them, one block; nchw: 1).
 constexpr memory::dim kMaxChannelBlock = 64;
@@ -93,8 +52,50 @@ memory::dim channel_block(tag t, memory::dim channels) {
     else if (t == tag::nhwc)
         block = channels;
     if (block < 1 || block > kMaxChannelBlock)
-        throw std::runtime_error("parameter network: no backward pass for this layout");
+        throw std::runtime_error("parameter network: no bias pass for this activation layout");
     return block;
+}
+
+// Adds the bias to one channel block of `block` channels over `plane` pixels, `used` of them
+// real, and for a hidden layer applies the ReLU. Inlined with a constant block where the
+// layout has one, so that the pixel loop vectorises.
+[[gnu::always_inline]] inline void add_bias_block(float* p, memory::dim plane, memory::dim block,
+                                                  memory::dim used, const float* bias, bool relu) {
+    if (used < block) {  // the last block, with padding channels that stay 0
+        for (memory::dim i = 0; i < plane; ++i, p += block)
+            for (memory::dim c = 0; c < used; ++c)
+                p[c] = relu ? std::max(p[c] + bias[c], 0.0f) : p[c] + bias[c];
+        return;
+    }
+    float b[kMaxChannelBlock];
+    std::copy(bias, bias + block, b);
+    if (relu)
+        for (memory::dim i = 0; i < plane; ++i, p += block)
+            for (memory::dim c = 0; c < block; ++c) p[c] = std::max(p[c] + b[c], 0.0f);
+    else
+        for (memory::dim i = 0; i < plane; ++i, p += block)
+            for (memory::dim c = 0; c < block; ++c) p[c] += b[c];
+}
+
+// Adds the bias to an activation (tag t) and, for a hidden layer, applies the ReLU; padding
+// channels of the last block stay as they are (0).
+void add_bias(float* data, const memory::dims& dims, tag t, const float* bias, bool relu) {
+    const memory::dim batch = dims[0], channels = dims[1], plane = dims[2] * dims[3];
+    const memory::dim block = channel_block(t, channels);
+    const memory::dim blocks = (channels + block - 1) / block;
+#pragma omp parallel for collapse(2) schedule(static)
+    for (memory::dim n = 0; n < batch; ++n)
+        for (memory::dim b = 0; b < blocks; ++b) {
+            float* p = data + (n * blocks + b) * plane * block;
+            const memory::dim used = std::min(block, channels - b * block);
+            const float* bb = bias + b * block;
+            if (block == 16)
+                add_bias_block(p, plane, 16, used, bb, relu);
+            else if (block == 8)
+                add_bias_block(p, plane, 8, used, bb, relu);
+            else
+                add_bias_block(p, plane, block, used, bb, relu);
+        }
 }
 
 // One image's pass back through a layer's output (channel blocks of `block` over `plane`
