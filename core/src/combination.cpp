@@ -177,11 +177,15 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
     const V zero = hn::Zero(d), one = hn::Set(d, 1.0f);
     const V max_d2 = hn::Set(d, detail::kMaxSquaredDistance);
     double loss = 0.0;
-    // Per neighbour, a record of vectors: w_i (unused without weights); with weights the two
-    // colour distances, and in training the feature distances.
-    constexpr int kRecord = kW ? 3 + (kT ? kWA + kWN + kV : 0) : 1;
-    const auto scratch = hwy::AllocateAligned<float>(size_t(side) * side * kRecord * lanes);
-    float* const scratch_end = scratch.get() + size_t(side * side - 1) * kRecord * lanes;
+    // The scratch holds, per neighbour, one vector of w_i (unused without weights) in one
+    // array, and its distance terms in another: with weights the two colour distances, in
+    // training also the feature distances. Most passes read only the weights, which stay in
+    // the L1 cache beside the planes that way.
+    constexpr int kTerms = kW ? 2 + (kT ? kWA + kWN + kV : 0) : 0;
+    const size_t neighbours = size_t(side) * side - 1;
+    const auto scratch = hwy::AllocateAligned<float>(neighbours * (1 + kTerms) * lanes);
+    float* const weights = scratch.get();
+    float* const terms = weights + neighbours * lanes;
 
     for (int x0 = 0; x0 < job.count; x0 += lanes) {
         const int valid = std::min(lanes, job.count - x0);
@@ -253,37 +257,48 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
         SoftplusSigmoid(d, raw(L.centre), sp_t, sg_t);
         const V tau = hn::Add(sp_t, hn::Set(d, detail::kCentreFloor));
 
-        // Visits the window's neighbours (not the centre) row by row: fn(p, k, rec) with p
-        // the planes at the row's left end, k the column in it, rec the neighbour's record.
+        // Visits the window's neighbours (not the centre) row by row: fn(p, k, w, t) with p
+        // the planes at the row's left end, k the column in it, w and t the neighbour's
+        // weight and terms in the scratch.
         auto for_each_neighbour = [&](auto&& fn) {
-            float* rec = scratch.get();
+            float *w = weights, *t = terms;
             std::array<const float*, kPlaneCount> p{};
             for (int dy = -r; dy <= r; ++dy) {
                 for (int q = 0; q < kPlaneCount; ++q)
                     p[size_t(q)] = h.at(Plane(q), cx - r, cy + dy);
                 for (int k = 0; k < side; ++k) {
                     if (dy == 0 && k == r) continue;
-                    fn(p, k, rec);
-                    rec += kRecord * lanes;
+                    fn(p, k, w, t);
+                    w += lanes, t += kTerms * lanes;
                 }
             }
         };
-        auto diff = [&](const float* plane, int k, V centre) {
-            return hn::Sub(hn::LoadU(d, plane + k), centre);
+        // The same over the scratch alone: fn(w, t).
+        auto for_each_record = [&](auto&& fn) {
+            for (size_t i = 0; i < neighbours; ++i)
+                fn(weights + i * lanes, terms + i * kTerms * lanes);
+        };
+        // c - x_i, the difference negated: x86 subtracts a memory operand, not from one, so
+        // this way the load folds into the subtraction. Squares, and products negated back
+        // (NegMulAdd), have the bits of x_i - c's.
+        auto neg_diff = [&](const float* plane, int k, V centre) {
+            return hn::Sub(centre, hn::LoadU(d, plane + k));
         };
         auto norm2 = [&](const float* p0, const float* p1, const float* p2, int k, V c0, V c1,
                          V c2) {
-            const V e0 = diff(p0, k, c0), e1 = diff(p1, k, c1), e2 = diff(p2, k, c2);
+            const V e0 = neg_diff(p0, k, c0), e1 = neg_diff(p1, k, c1), e2 = neg_diff(p2, k, c2);
             return hn::MulAdd(e2, e2, hn::MulAdd(e1, e1, hn::Mul(e0, e0)));
         };
 
         // Pass 1, with weights: every neighbour's w_i (and, training, its distance terms)
-        // into the scratch, in two loops. A loop body holding a neighbour's whole chain
+        // into the scratch, in short loops. A loop body holding a neighbour's whole chain
         // (loads, norms, log2, exp2) is ~130 instructions of ~120 cycles' latency, so the
         // out-of-order window overlaps only about two neighbours; short loops overlap many.
-        // (1a) The distances: the feature terms' exponent (base 2), 1 + |dy|^2, 1 + |dz|^2.
-        if constexpr (kW)
-            for_each_neighbour([&](const auto& p, int k, float* rec) {
+        // And a loop reading fewer planes keeps their centre values in registers, where a
+        // spilled one costs a load beside each neighbour's: the loads bound these loops.
+        // (1a) The feature terms' exponent (base 2), then 1 + |dy|^2 and 1 + |dz|^2.
+        if constexpr (kW) {
+            for_each_neighbour([&](const auto& p, int k, float* w, float* t) {
                 V e = zero, ta = zero, tn = zero, tv = zero;
                 if constexpr (kWA) {
                     ta = norm2(p[kAlbedoR], p[kAlbedoG], p[kAlbedoB], k, ac0, ac1, ac2);
@@ -294,32 +309,40 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
                     e = hn::MulAdd(band2_n, tn, e);
                 }
                 if constexpr (kV) {
-                    const V dv = diff(p[kVisibility], k, vc);
+                    const V dv = neg_diff(p[kVisibility], k, vc);
                     tv = hn::Mul(dv, dv);
                     e = hn::MulAdd(band2_v, tv, e);
                 }
-                const V y2 = norm2(p[kNoisyR], p[kNoisyG], p[kNoisyB], k, yc0, yc1, yc2);
-                const V z2 = norm2(p[kDenoisedR], p[kDenoisedG], p[kDenoisedB], k, zc0, zc1, zc2);
-                hn::Store(e, d, rec);
-                hn::Store(hn::Add(one, hn::Min(y2, max_d2)), d, rec + lanes);
-                hn::Store(hn::Add(one, hn::Min(z2, max_d2)), d, rec + 2 * lanes);
+                hn::Store(e, d, w);
                 if constexpr (kT) {
-                    int next = 3;
-                    if constexpr (kWA) hn::Store(ta, d, rec + next++ * lanes);
-                    if constexpr (kWN) hn::Store(tn, d, rec + next++ * lanes);
-                    if constexpr (kV) hn::Store(tv, d, rec + next * lanes);
+                    int next = 2;
+                    if constexpr (kWA) hn::Store(ta, d, t + next++ * lanes);
+                    if constexpr (kWN) hn::Store(tn, d, t + next++ * lanes);
+                    if constexpr (kV) hn::Store(tv, d, t + next * lanes);
                 }
             });
-        // (1b) The logs and the weight, over the records alone: w_i replaces the exponent,
-        // and in training the logs replace the squared distances.
-        if constexpr (kW)
-            for (float* rec = scratch.get(); rec != scratch_end; rec += kRecord * lanes) {
-                const V ty = Log2AtLeastOne(d, hn::Load(d, rec + lanes));
-                const V tz = Log2AtLeastOne(d, hn::Load(d, rec + 2 * lanes));
-                const V e = hn::Add(hn::Load(d, rec), hn::MulAdd(band_z, tz, hn::Mul(band_y, ty)));
-                hn::Store(Exp2NonPositive(d, hn::Neg(e)), d, rec);
-                if constexpr (kT) hn::Store(ty, d, rec + lanes), hn::Store(tz, d, rec + 2 * lanes);
-            }
+            for_each_neighbour([&](const auto& p, int k, float*, float* t) {
+                const V y2 = norm2(p[kNoisyR], p[kNoisyG], p[kNoisyB], k, yc0, yc1, yc2);
+                const V z2 = norm2(p[kDenoisedR], p[kDenoisedG], p[kDenoisedB], k, zc0, zc1, zc2);
+                hn::Store(hn::Add(one, hn::Min(y2, max_d2)), d, t);
+                hn::Store(hn::Add(one, hn::Min(z2, max_d2)), d, t + lanes);
+            });
+        }
+        // (1b) The logs, over the scratch alone: the whole exponent replaces the feature
+        // terms', and in training the logs replace the squared distances. (1c) The weight
+        // w_i replaces the exponent.
+        if constexpr (kW) {
+            for_each_record([&](float* w, float* t) {
+                const V ty = Log2AtLeastOne(d, hn::Load(d, t));
+                const V tz = Log2AtLeastOne(d, hn::Load(d, t + lanes));
+                hn::Store(hn::Add(hn::Load(d, w), hn::MulAdd(band_z, tz, hn::Mul(band_y, ty))), d,
+                          w);
+                if constexpr (kT) hn::Store(ty, d, t), hn::Store(tz, d, t + lanes);
+            });
+            for_each_record([&](float* w, float*) {
+                hn::Store(Exp2NonPositive(d, hn::Neg(hn::Load(d, w))), d, w);
+            });
+        }
 
         // Pass 2: the weighted sums; the centre contributes w_c = tau with zero differences.
         // The slope features' sums take a pass of their own, to stay in registers.
@@ -327,29 +350,29 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
         V sy0 = hn::Mul(tau, yc0), sy1 = hn::Mul(tau, yc1), sy2 = hn::Mul(tau, yc2);
         V sz0 = zero, sz1 = zero, sz2 = zero, sa0 = zero, sa1 = zero, sa2 = zero;
         V sn0 = zero, sn1 = zero, sn2 = zero;
-        auto weight = [&](const float* rec) { return kW ? hn::Load(d, rec) : one; };
-        for_each_neighbour([&](const auto& p, int k, const float* rec) {
-            const V w = weight(rec);
+        auto weight = [&](const float* w) { return kW ? hn::Load(d, w) : one; };
+        for_each_neighbour([&](const auto& p, int k, const float* wp, const float*) {
+            const V w = weight(wp);
             W = hn::Add(W, w);
             sy0 = hn::MulAdd(w, hn::LoadU(d, p[kNoisyR] + k), sy0);
             sy1 = hn::MulAdd(w, hn::LoadU(d, p[kNoisyG] + k), sy1);
             sy2 = hn::MulAdd(w, hn::LoadU(d, p[kNoisyB] + k), sy2);
-            sz0 = hn::MulAdd(w, diff(p[kDenoisedR], k, zc0), sz0);
-            sz1 = hn::MulAdd(w, diff(p[kDenoisedG], k, zc1), sz1);
-            sz2 = hn::MulAdd(w, diff(p[kDenoisedB], k, zc2), sz2);
+            sz0 = hn::NegMulAdd(w, neg_diff(p[kDenoisedR], k, zc0), sz0);
+            sz1 = hn::NegMulAdd(w, neg_diff(p[kDenoisedG], k, zc1), sz1);
+            sz2 = hn::NegMulAdd(w, neg_diff(p[kDenoisedB], k, zc2), sz2);
         });
         if constexpr (kSA || kSN)
-            for_each_neighbour([&](const auto& p, int k, const float* rec) {
-                const V w = weight(rec);
+            for_each_neighbour([&](const auto& p, int k, const float* wp, const float*) {
+                const V w = weight(wp);
                 if constexpr (kSA) {
-                    sa0 = hn::MulAdd(w, diff(p[kAlbedoR], k, ac0), sa0);
-                    sa1 = hn::MulAdd(w, diff(p[kAlbedoG], k, ac1), sa1);
-                    sa2 = hn::MulAdd(w, diff(p[kAlbedoB], k, ac2), sa2);
+                    sa0 = hn::NegMulAdd(w, neg_diff(p[kAlbedoR], k, ac0), sa0);
+                    sa1 = hn::NegMulAdd(w, neg_diff(p[kAlbedoG], k, ac1), sa1);
+                    sa2 = hn::NegMulAdd(w, neg_diff(p[kAlbedoB], k, ac2), sa2);
                 }
                 if constexpr (kSN) {
-                    sn0 = hn::MulAdd(w, diff(p[kNormalX], k, nc0), sn0);
-                    sn1 = hn::MulAdd(w, diff(p[kNormalY], k, nc1), sn1);
-                    sn2 = hn::MulAdd(w, diff(p[kNormalZ], k, nc2), sn2);
+                    sn0 = hn::NegMulAdd(w, neg_diff(p[kNormalX], k, nc0), sn0);
+                    sn1 = hn::NegMulAdd(w, neg_diff(p[kNormalY], k, nc1), sn1);
+                    sn2 = hn::NegMulAdd(w, neg_diff(p[kNormalZ], k, nc2), sn2);
                 }
             });
 
@@ -426,42 +449,59 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
             }
             if constexpr (kW) {
                 // s_i = w_i G . (u_i - g), u_i = y_i - beta_z (z_i - z_c) - beta_a (a_i - a_c)
-                // - beta_n (n_i - n_c), written over w_i in the scratch.
-                const V Gg = hn::MulAdd(G2, cg2, hn::MulAdd(G1, cg1, hn::Mul(G0, cg0)));
+                // - beta_n (n_i - n_c), written over w_i in the scratch. The sum is a tree of
+                // four short chains, not one of twelve (its latency bounds the loop); the
+                // feature slopes' centre terms are constant over the window and go into the
+                // offset (albedo and normals are bounded: nothing cancels there, unlike the
+                // HDR colours, which keep their differences).
+                V offset = hn::MulAdd(G2, cg2, hn::MulAdd(G1, cg1, hn::Mul(G0, cg0)));
                 const V cz0 = hn::Mul(G0, bz0), cz1 = hn::Mul(G1, bz1), cz2 = hn::Mul(G2, bz2);
                 const V ca0 = hn::Mul(G0, ba0), ca1 = hn::Mul(G1, ba1), ca2 = hn::Mul(G2, ba2);
                 const V cn0 = hn::Mul(G0, bn0), cn1 = hn::Mul(G1, bn1), cn2 = hn::Mul(G2, bn2);
-                for_each_neighbour([&](const auto& p, int k, float* rec) {
-                    V q = hn::MulAdd(
-                        G2, hn::LoadU(d, p[kNoisyB] + k),
-                        hn::MulAdd(G1, hn::LoadU(d, p[kNoisyG] + k),
-                                   hn::MulAdd(G0, hn::LoadU(d, p[kNoisyR] + k), hn::Neg(Gg))));
-                    q = hn::NegMulAdd(cz0, diff(p[kDenoisedR], k, zc0), q);
-                    q = hn::NegMulAdd(cz1, diff(p[kDenoisedG], k, zc1), q);
-                    q = hn::NegMulAdd(cz2, diff(p[kDenoisedB], k, zc2), q);
-                    if constexpr (kSA) {
-                        q = hn::NegMulAdd(ca0, diff(p[kAlbedoR], k, ac0), q);
-                        q = hn::NegMulAdd(ca1, diff(p[kAlbedoG], k, ac1), q);
-                        q = hn::NegMulAdd(ca2, diff(p[kAlbedoB], k, ac2), q);
+                if constexpr (kSA)
+                    offset = hn::NegMulAdd(
+                        ca2, ac2, hn::NegMulAdd(ca1, ac1, hn::NegMulAdd(ca0, ac0, offset)));
+                if constexpr (kSN)
+                    offset = hn::NegMulAdd(
+                        cn2, nc2, hn::NegMulAdd(cn1, nc1, hn::NegMulAdd(cn0, nc0, offset)));
+                auto dot = [&](const float* p0, const float* p1, const float* p2, int k, V c0, V c1,
+                               V c2) {
+                    return hn::MulAdd(
+                        c2, hn::LoadU(d, p2 + k),
+                        hn::MulAdd(c1, hn::LoadU(d, p1 + k), hn::Mul(c0, hn::LoadU(d, p0 + k))));
+                };
+                for_each_neighbour([&](const auto& p, int k, float* w, float*) {
+                    const V qy =
+                        hn::Sub(dot(p[kNoisyR], p[kNoisyG], p[kNoisyB], k, G0, G1, G2), offset);
+                    // q = -sum_k cz_k (z_ik - z_ck) - (the feature slopes' dot products)
+                    V q = hn::MulAdd(cz2, neg_diff(p[kDenoisedB], k, zc2),
+                                     hn::MulAdd(cz1, neg_diff(p[kDenoisedG], k, zc1),
+                                                hn::Mul(cz0, neg_diff(p[kDenoisedR], k, zc0))));
+                    if constexpr (kSA || kSN) {
+                        V qf = zero;
+                        if constexpr (kSA && kSN)
+                            qf = hn::Add(
+                                dot(p[kAlbedoR], p[kAlbedoG], p[kAlbedoB], k, ca0, ca1, ca2),
+                                dot(p[kNormalX], p[kNormalY], p[kNormalZ], k, cn0, cn1, cn2));
+                        else if constexpr (kSA)
+                            qf = dot(p[kAlbedoR], p[kAlbedoG], p[kAlbedoB], k, ca0, ca1, ca2);
+                        else
+                            qf = dot(p[kNormalX], p[kNormalY], p[kNormalZ], k, cn0, cn1, cn2);
+                        q = hn::Sub(q, qf);
                     }
-                    if constexpr (kSN) {
-                        q = hn::NegMulAdd(cn0, diff(p[kNormalX], k, nc0), q);
-                        q = hn::NegMulAdd(cn1, diff(p[kNormalY], k, nc1), q);
-                        q = hn::NegMulAdd(cn2, diff(p[kNormalZ], k, nc2), q);
-                    }
-                    hn::Store(hn::Mul(hn::Load(d, rec), q), d, rec);
+                    hn::Store(hn::Mul(hn::Load(d, w), hn::Add(qy, q)), d, w);
                 });
                 // sum_i d_ij s_i per term j.
                 V Sy = zero, Sz = zero, Sa = zero, Sn = zero, Sv = zero;
-                for (const float* p = scratch.get(); p != scratch_end; p += kRecord * lanes) {
-                    const V si = hn::Load(d, p);
-                    Sy = hn::MulAdd(si, hn::Load(d, p + lanes), Sy);
-                    Sz = hn::MulAdd(si, hn::Load(d, p + 2 * lanes), Sz);
-                    int next = 3;
-                    if constexpr (kWA) Sa = hn::MulAdd(si, hn::Load(d, p + next++ * lanes), Sa);
-                    if constexpr (kWN) Sn = hn::MulAdd(si, hn::Load(d, p + next++ * lanes), Sn);
-                    if constexpr (kV) Sv = hn::MulAdd(si, hn::Load(d, p + next * lanes), Sv);
-                }
+                for_each_record([&](const float* w, const float* t) {
+                    const V si = hn::Load(d, w);
+                    Sy = hn::MulAdd(si, hn::Load(d, t), Sy);
+                    Sz = hn::MulAdd(si, hn::Load(d, t + lanes), Sz);
+                    int next = 2;
+                    if constexpr (kWA) Sa = hn::MulAdd(si, hn::Load(d, t + next++ * lanes), Sa);
+                    if constexpr (kWN) Sn = hn::MulAdd(si, hn::Load(d, t + next++ * lanes), Sn);
+                    if constexpr (kV) Sv = hn::MulAdd(si, hn::Load(d, t + next * lanes), Sv);
+                });
                 // db/draw = -2 softplus sigmoid b^2
                 auto bandwidth = [&](int channel, V Sj, V b, V sp, V sg) {
                     const V db = hn::Neg(hn::Mul(winv, Sj));
@@ -644,7 +684,9 @@ double combination_flops_per_neighbour(const ParamLayout& l, bool train) {
         if (train) {
             const int terms =
                 2 + (l.band_albedo >= 0) + (l.band_normal >= 0) + (l.band_visibility >= 0);
-            f += 7 + 9 * slope_groups + 2 * terms;  // s_i = w_i G . (u_i - g), then s_i t_j
+            // s_i = w_i G . (u_i - g): 16 for the colours, 6 per feature slope (its centre
+            // term folded into the offset); then s_i t_j
+            f += 16 + 6 * (slope_groups - 1) + 2 * terms;
         }
     }
     return f;
