@@ -10,6 +10,8 @@
 // training then, once the loss gradient G = dL/dg is known, (3) s_i = w_i G . (u_i - g),
 // u_i being the neighbour's corrected colour, and (4) the bandwidth gradient
 //   dL/db_j = -(1/W) * sum_i d_ij s_i.
+// Targets with 32 vector registers (AVX-512 and others) run (3) and (4), and pairs of loops
+// within (1) and (2), as one loop each (kManyRegisters).
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "combination.cpp"
@@ -90,6 +92,14 @@ using detail::RowJob;
 using D = hn::ScalableTag<float>;
 using V = hn::Vec<D>;
 constexpr size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
+// The passes below are split so that each one's live values fit in 16 vector registers
+// (x86 before AVX-512); targets with 32 run pairs of them as one loop, which saves a load
+// or a store of the scratch per neighbour. Each sum is taken in the same order either way.
+#if HWY_ARCH_X86 && HWY_TARGET > HWY_AVX3
+constexpr bool kManyRegisters = false;
+#else
+constexpr bool kManyRegisters = true;
+#endif
 
 // softplus(r) = max(r, 0) + log(1 + exp(-|r|)) and sigmoid(r), sharing one exp.
 HWY_INLINE void SoftplusSigmoid(D d, V r, V& softplus, V& sigmoid) {
@@ -180,10 +190,12 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
     // The scratch holds, per neighbour, one vector of w_i (unused without weights) in one
     // array, and its distance terms in another: with weights the two colour distances, in
     // training also the feature distances. Most passes read only the weights, which stay in
-    // the L1 cache beside the planes that way.
+    // the L1 cache beside the planes that way. Only training reads the terms after pass 1,
+    // which takes one window row at a time: the forward keeps one row of them.
     constexpr int kTerms = kW ? 2 + (kT ? kWA + kWN + kV : 0) : 0;
     const size_t neighbours = size_t(side) * side - 1;
-    const auto scratch = hwy::AllocateAligned<float>(neighbours * (1 + kTerms) * lanes);
+    const size_t term_records = kT ? neighbours : size_t(side);
+    const auto scratch = hwy::AllocateAligned<float>((neighbours + term_records * kTerms) * lanes);
     float* const weights = scratch.get();
     float* const terms = weights + neighbours * lanes;
 
@@ -257,27 +269,33 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
         SoftplusSigmoid(d, raw(L.centre), sp_t, sg_t);
         const V tau = hn::Add(sp_t, hn::Set(d, detail::kCentreFloor));
 
-        // Visits the window's neighbours (not the centre) row by row: fn(p, k, w, t) with p
-        // the planes at the row's left end, k the column in it, w and t the neighbour's
-        // weight and terms in the scratch.
-        auto for_each_neighbour = [&](auto&& fn) {
-            float *w = weights, *t = terms;
+        // The scratch index of window row dy's first neighbour (the centre row lacks the
+        // centre, the rows below it are one short).
+        auto row_first = [&](int dy) { return size_t(dy + r) * side - (dy > 0 ? 1 : 0); };
+        // Visits the neighbours (not the centre) of window row dy: fn(p, k, w, t) with p the
+        // planes at the row's left end, k the column in it, w and t the neighbour's weight and
+        // terms in the scratch.
+        auto for_row = [&](int dy, auto&& fn) {
+            float* w = weights + row_first(dy) * lanes;
+            float* t = terms + (kT ? row_first(dy) : 0) * kTerms * lanes;
             std::array<const float*, kPlaneCount> p{};
-            for (int dy = -r; dy <= r; ++dy) {
-                for (int q = 0; q < kPlaneCount; ++q)
-                    p[size_t(q)] = h.at(Plane(q), cx - r, cy + dy);
-                for (int k = 0; k < side; ++k) {
-                    if (dy == 0 && k == r) continue;
-                    fn(p, k, w, t);
-                    w += lanes, t += kTerms * lanes;
-                }
+            for (int q = 0; q < kPlaneCount; ++q) p[size_t(q)] = h.at(Plane(q), cx - r, cy + dy);
+            for (int k = 0; k < side; ++k) {
+                if (dy == 0 && k == r) continue;
+                fn(p, k, w, t);
+                w += lanes, t += kTerms * lanes;
             }
         };
-        // The same over the scratch alone: fn(w, t).
-        auto for_each_record = [&](auto&& fn) {
-            for (size_t i = 0; i < neighbours; ++i)
-                fn(weights + i * lanes, terms + i * kTerms * lanes);
+        auto for_each_neighbour = [&](auto&& fn) {
+            for (int dy = -r; dy <= r; ++dy) for_row(dy, fn);
         };
+        // The same over the scratch alone, records first to end - 1 (in the forward, of one
+        // row): fn(w, t).
+        auto for_records = [&](size_t first, size_t end, auto&& fn) {
+            for (size_t i = first; i < end; ++i)
+                fn(weights + i * lanes, terms + (kT ? i : i - first) * kTerms * lanes);
+        };
+        auto for_each_record = [&](auto&& fn) { for_records(0, neighbours, fn); };
         // c - x_i, the difference negated: x86 subtracts a memory operand, not from one, so
         // this way the load folds into the subtraction. Squares, and products negated back
         // (NegMulAdd), have the bits of x_i - c's.
@@ -296,63 +314,73 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
         // out-of-order window overlaps only about two neighbours; short loops overlap many.
         // And a loop reading fewer planes keeps their centre values in registers, where a
         // spilled one costs a load beside each neighbour's: the loads bound these loops.
+        // The loops go one window row at a time, so that what one writes the next reads
+        // from the L1 cache (the whole window's scratch and planes do not fit in it).
         // (1a) The feature terms' exponent (base 2), then 1 + |dy|^2 and 1 + |dz|^2.
-        if constexpr (kW) {
-            for_each_neighbour([&](const auto& p, int k, float* w, float* t) {
-                V e = zero, ta = zero, tn = zero, tv = zero;
-                if constexpr (kWA) {
-                    ta = norm2(p[kAlbedoR], p[kAlbedoG], p[kAlbedoB], k, ac0, ac1, ac2);
-                    e = hn::Mul(band2_a, ta);
-                }
-                if constexpr (kWN) {
-                    tn = norm2(p[kNormalX], p[kNormalY], p[kNormalZ], k, nc0, nc1, nc2);
-                    e = hn::MulAdd(band2_n, tn, e);
-                }
-                if constexpr (kV) {
-                    const V dv = neg_diff(p[kVisibility], k, vc);
-                    tv = hn::Mul(dv, dv);
-                    e = hn::MulAdd(band2_v, tv, e);
-                }
-                hn::Store(e, d, w);
-                if constexpr (kT) {
-                    int next = 2;
-                    if constexpr (kWA) hn::Store(ta, d, t + next++ * lanes);
-                    if constexpr (kWN) hn::Store(tn, d, t + next++ * lanes);
-                    if constexpr (kV) hn::Store(tv, d, t + next * lanes);
-                }
-            });
-            for_each_neighbour([&](const auto& p, int k, float*, float* t) {
-                const V y2 = norm2(p[kNoisyR], p[kNoisyG], p[kNoisyB], k, yc0, yc1, yc2);
-                const V z2 = norm2(p[kDenoisedR], p[kDenoisedG], p[kDenoisedB], k, zc0, zc1, zc2);
-                hn::Store(hn::Add(one, hn::Min(y2, max_d2)), d, t);
-                hn::Store(hn::Add(one, hn::Min(z2, max_d2)), d, t + lanes);
-            });
-        }
+        auto features = [&](const auto& p, int k, float* w, float* t) {
+            V e = zero, ta = zero, tn = zero, tv = zero;
+            if constexpr (kWA) {
+                ta = norm2(p[kAlbedoR], p[kAlbedoG], p[kAlbedoB], k, ac0, ac1, ac2);
+                e = hn::Mul(band2_a, ta);
+            }
+            if constexpr (kWN) {
+                tn = norm2(p[kNormalX], p[kNormalY], p[kNormalZ], k, nc0, nc1, nc2);
+                e = hn::MulAdd(band2_n, tn, e);
+            }
+            if constexpr (kV) {
+                const V dv = neg_diff(p[kVisibility], k, vc);
+                tv = hn::Mul(dv, dv);
+                e = hn::MulAdd(band2_v, tv, e);
+            }
+            hn::Store(e, d, w);
+            if constexpr (kT) {
+                int next = 2;
+                if constexpr (kWA) hn::Store(ta, d, t + next++ * lanes);
+                if constexpr (kWN) hn::Store(tn, d, t + next++ * lanes);
+                if constexpr (kV) hn::Store(tv, d, t + next * lanes);
+            }
+        };
+        auto colours = [&](const auto& p, int k, float*, float* t) {
+            const V y2 = norm2(p[kNoisyR], p[kNoisyG], p[kNoisyB], k, yc0, yc1, yc2);
+            const V z2 = norm2(p[kDenoisedR], p[kDenoisedG], p[kDenoisedB], k, zc0, zc1, zc2);
+            hn::Store(hn::Add(one, hn::Min(y2, max_d2)), d, t);
+            hn::Store(hn::Add(one, hn::Min(z2, max_d2)), d, t + lanes);
+        };
         // (1b) The logs, over the scratch alone: the whole exponent replaces the feature
         // terms', and in training the logs replace the squared distances. (1c) The weight
         // w_i replaces the exponent.
-        if constexpr (kW) {
-            for_each_record([&](float* w, float* t) {
-                const V ty = Log2AtLeastOne(d, hn::Load(d, t));
-                const V tz = Log2AtLeastOne(d, hn::Load(d, t + lanes));
-                hn::Store(hn::Add(hn::Load(d, w), hn::MulAdd(band_z, tz, hn::Mul(band_y, ty))), d,
-                          w);
-                if constexpr (kT) hn::Store(ty, d, t), hn::Store(tz, d, t + lanes);
-            });
-            for_each_record([&](float* w, float*) {
-                hn::Store(Exp2NonPositive(d, hn::Neg(hn::Load(d, w))), d, w);
-            });
-        }
+        auto logs = [&](float* w, float* t) {
+            const V ty = Log2AtLeastOne(d, hn::Load(d, t));
+            const V tz = Log2AtLeastOne(d, hn::Load(d, t + lanes));
+            hn::Store(hn::Add(hn::Load(d, w), hn::MulAdd(band_z, tz, hn::Mul(band_y, ty))), d, w);
+            if constexpr (kT) hn::Store(ty, d, t), hn::Store(tz, d, t + lanes);
+        };
+        auto weight_of_exponent = [&](float* w, float*) {
+            hn::Store(Exp2NonPositive(d, hn::Neg(hn::Load(d, w))), d, w);
+        };
+        if constexpr (kW)
+            for (int dy = -r; dy <= r; ++dy) {
+                if constexpr (kManyRegisters) {
+                    for_row(dy, [&](const auto& p, int k, float* w, float* t) {
+                        features(p, k, w, t), colours(p, k, w, t);
+                    });
+                } else {
+                    for_row(dy, features);
+                    for_row(dy, colours);
+                }
+                const size_t first = row_first(dy), end = row_first(dy + 1);
+                for_records(first, end, logs);
+                for_records(first, end, weight_of_exponent);
+            }
 
         // Pass 2: the weighted sums; the centre contributes w_c = tau with zero differences.
-        // The slope features' sums take a pass of their own, to stay in registers.
+        // With 16 registers the slope features' sums take a pass of their own.
         V W = tau;
         V sy0 = hn::Mul(tau, yc0), sy1 = hn::Mul(tau, yc1), sy2 = hn::Mul(tau, yc2);
         V sz0 = zero, sz1 = zero, sz2 = zero, sa0 = zero, sa1 = zero, sa2 = zero;
         V sn0 = zero, sn1 = zero, sn2 = zero;
         auto weight = [&](const float* w) { return kW ? hn::Load(d, w) : one; };
-        for_each_neighbour([&](const auto& p, int k, const float* wp, const float*) {
-            const V w = weight(wp);
+        auto colour_sums = [&](const auto& p, int k, V w) {
             W = hn::Add(W, w);
             sy0 = hn::MulAdd(w, hn::LoadU(d, p[kNoisyR] + k), sy0);
             sy1 = hn::MulAdd(w, hn::LoadU(d, p[kNoisyG] + k), sy1);
@@ -360,21 +388,33 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
             sz0 = hn::NegMulAdd(w, neg_diff(p[kDenoisedR], k, zc0), sz0);
             sz1 = hn::NegMulAdd(w, neg_diff(p[kDenoisedG], k, zc1), sz1);
             sz2 = hn::NegMulAdd(w, neg_diff(p[kDenoisedB], k, zc2), sz2);
-        });
-        if constexpr (kSA || kSN)
+        };
+        auto slope_sums = [&](const auto& p, int k, V w) {
+            if constexpr (kSA) {
+                sa0 = hn::NegMulAdd(w, neg_diff(p[kAlbedoR], k, ac0), sa0);
+                sa1 = hn::NegMulAdd(w, neg_diff(p[kAlbedoG], k, ac1), sa1);
+                sa2 = hn::NegMulAdd(w, neg_diff(p[kAlbedoB], k, ac2), sa2);
+            }
+            if constexpr (kSN) {
+                sn0 = hn::NegMulAdd(w, neg_diff(p[kNormalX], k, nc0), sn0);
+                sn1 = hn::NegMulAdd(w, neg_diff(p[kNormalY], k, nc1), sn1);
+                sn2 = hn::NegMulAdd(w, neg_diff(p[kNormalZ], k, nc2), sn2);
+            }
+        };
+        if constexpr (kManyRegisters) {
             for_each_neighbour([&](const auto& p, int k, const float* wp, const float*) {
                 const V w = weight(wp);
-                if constexpr (kSA) {
-                    sa0 = hn::NegMulAdd(w, neg_diff(p[kAlbedoR], k, ac0), sa0);
-                    sa1 = hn::NegMulAdd(w, neg_diff(p[kAlbedoG], k, ac1), sa1);
-                    sa2 = hn::NegMulAdd(w, neg_diff(p[kAlbedoB], k, ac2), sa2);
-                }
-                if constexpr (kSN) {
-                    sn0 = hn::NegMulAdd(w, neg_diff(p[kNormalX], k, nc0), sn0);
-                    sn1 = hn::NegMulAdd(w, neg_diff(p[kNormalY], k, nc1), sn1);
-                    sn2 = hn::NegMulAdd(w, neg_diff(p[kNormalZ], k, nc2), sn2);
-                }
+                colour_sums(p, k, w), slope_sums(p, k, w);
             });
+        } else {
+            for_each_neighbour([&](const auto& p, int k, const float* wp, const float*) {
+                colour_sums(p, k, weight(wp));
+            });
+            if constexpr (kSA || kSN)
+                for_each_neighbour([&](const auto& p, int k, const float* wp, const float*) {
+                    slope_sums(p, k, weight(wp));
+                });
+        }
 
         const V floor = hn::Set(d, detail::kWeightSumFloor);
         const auto above_floor = hn::Ge(W, floor);
@@ -470,7 +510,7 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
                         c2, hn::LoadU(d, p2 + k),
                         hn::MulAdd(c1, hn::LoadU(d, p1 + k), hn::Mul(c0, hn::LoadU(d, p0 + k))));
                 };
-                for_each_neighbour([&](const auto& p, int k, float* w, float*) {
+                auto s_of = [&](const auto& p, int k, const float* w) {
                     const V qy =
                         hn::Sub(dot(p[kNoisyR], p[kNoisyG], p[kNoisyB], k, G0, G1, G2), offset);
                     // q = -sum_k cz_k (z_ik - z_ck) - (the feature slopes' dot products)
@@ -489,19 +529,29 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
                             qf = dot(p[kNormalX], p[kNormalY], p[kNormalZ], k, cn0, cn1, cn2);
                         q = hn::Sub(q, qf);
                     }
-                    hn::Store(hn::Mul(hn::Load(d, w), hn::Add(qy, q)), d, w);
-                });
+                    return hn::Mul(hn::Load(d, w), hn::Add(qy, q));
+                };
                 // sum_i d_ij s_i per term j.
                 V Sy = zero, Sz = zero, Sa = zero, Sn = zero, Sv = zero;
-                for_each_record([&](const float* w, const float* t) {
-                    const V si = hn::Load(d, w);
+                auto term_sums = [&](V si, const float* t) {
                     Sy = hn::MulAdd(si, hn::Load(d, t), Sy);
                     Sz = hn::MulAdd(si, hn::Load(d, t + lanes), Sz);
                     int next = 2;
                     if constexpr (kWA) Sa = hn::MulAdd(si, hn::Load(d, t + next++ * lanes), Sa);
                     if constexpr (kWN) Sn = hn::MulAdd(si, hn::Load(d, t + next++ * lanes), Sn);
                     if constexpr (kV) Sv = hn::MulAdd(si, hn::Load(d, t + next * lanes), Sv);
-                });
+                };
+                if constexpr (kManyRegisters) {
+                    for_each_neighbour([&](const auto& p, int k, float* w, float* t) {
+                        term_sums(s_of(p, k, w), t);
+                    });
+                } else {  // s_i over w_i in the scratch, then the sums
+                    for_each_neighbour([&](const auto& p, int k, float* w, float*) {
+                        hn::Store(s_of(p, k, w), d, w);
+                    });
+                    for_each_record(
+                        [&](const float* w, const float* t) { term_sums(hn::Load(d, w), t); });
+                }
                 // db/draw = -2 softplus sigmoid b^2
                 auto bandwidth = [&](int channel, V Sj, V b, V sp, V sg) {
                     const V db = hn::Neg(hn::Mul(winv, Sj));
