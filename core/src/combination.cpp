@@ -489,11 +489,12 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
             }
             if constexpr (kW) {
                 // s_i = w_i G . (u_i - g), u_i = y_i - beta_z (z_i - z_c) - beta_a (a_i - a_c)
-                // - beta_n (n_i - n_c), written over w_i in the scratch. The sum is a tree of
-                // four short chains, not one of twelve (its latency bounds the loop); the
-                // feature slopes' centre terms are constant over the window and go into the
-                // offset (albedo and normals are bounded: nothing cancels there, unlike the
-                // HDR colours, which keep their differences).
+                // - beta_n (n_i - n_c), over w_i in the scratch (with 32 registers it goes into
+                // the sums below at once, not stored). The sum is a tree of four short chains,
+                // not one of twelve (its latency bounds the loop); the feature slopes' centre
+                // terms are constant over the window and go into the offset (albedo and
+                // normals are bounded: nothing cancels there, unlike the HDR colours, which
+                // keep their differences).
                 V offset = hn::MulAdd(G2, cg2, hn::MulAdd(G1, cg1, hn::Mul(G0, cg0)));
                 const V cz0 = hn::Mul(G0, bz0), cz1 = hn::Mul(G1, bz1), cz2 = hn::Mul(G2, bz2);
                 const V ca0 = hn::Mul(G0, ba0), ca1 = hn::Mul(G1, ba1), ca2 = hn::Mul(G2, ba2);
