@@ -10,8 +10,8 @@
 // training then, once the loss gradient G = dL/dg is known, (3) s_i = w_i G . (u_i - g),
 // u_i being the neighbour's corrected colour, and (4) the bandwidth gradient
 //   dL/db_j = -(1/W) * sum_i d_ij s_i.
-// Targets with 32 vector registers (AVX-512 and others) run (3) and (4), and pairs of loops
-// within (1) and (2), as one loop each (kManyRegisters).
+// Targets with more than 16 vector registers run (3) and (4), and pairs of loops within (1)
+// and (2), as one loop each (kManyRegisters).
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "combination.cpp"
@@ -93,9 +93,11 @@ using D = hn::ScalableTag<float>;
 using V = hn::Vec<D>;
 constexpr size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
 // The passes below are split so that each one's live values fit in 16 vector registers
-// (x86 before AVX-512); targets with 32 run pairs of them as one loop, which saves a load
-// or a store of the scratch per neighbour. Each sum is taken in the same order either way.
-#if HWY_ARCH_X86 && HWY_TARGET > HWY_AVX3
+// (x86's AVX2 and SSE targets); the others, with 32 (AVX-512, Arm, RISC-V) or none to spill
+// (the emulated EMU128, which the tests run on every machine), run pairs of them as one loop,
+// saving a load or a store of the scratch per neighbour. Each sum is taken in the same order
+// either way.
+#if HWY_ARCH_X86 && HWY_TARGET >= HWY_AVX2 && HWY_TARGET <= HWY_SSSE3
 constexpr bool kManyRegisters = false;
 #else
 constexpr bool kManyRegisters = true;
