@@ -274,12 +274,17 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
         // The scratch index of window row dy's first neighbour (the centre row lacks the
         // centre, the rows below it are one short).
         auto row_first = [&](int dy) { return size_t(dy + r) * side - (dy > 0 ? 1 : 0); };
+        // Neighbour i's terms, i in the row that starts at record `row`: the forward keeps
+        // one row of them.
+        auto terms_of = [&](size_t i, size_t row) {
+            return terms + (kT ? i : i - row) * kTerms * lanes;
+        };
         // Visits the neighbours (not the centre) of window row dy: fn(p, k, w, t) with p the
         // planes at the row's left end, k the column in it, w and t the neighbour's weight and
         // terms in the scratch.
         auto for_row = [&](int dy, auto&& fn) {
             float* w = weights + row_first(dy) * lanes;
-            float* t = terms + (kT ? row_first(dy) : 0) * kTerms * lanes;
+            float* t = terms_of(row_first(dy), row_first(dy));
             std::array<const float*, kPlaneCount> p{};
             for (int q = 0; q < kPlaneCount; ++q) p[size_t(q)] = h.at(Plane(q), cx - r, cy + dy);
             for (int k = 0; k < side; ++k) {
@@ -294,8 +299,7 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
         // The same over the scratch alone, records first to end - 1 (in the forward, of one
         // row): fn(w, t).
         auto for_records = [&](size_t first, size_t end, auto&& fn) {
-            for (size_t i = first; i < end; ++i)
-                fn(weights + i * lanes, terms + (kT ? i : i - first) * kTerms * lanes);
+            for (size_t i = first; i < end; ++i) fn(weights + i * lanes, terms_of(i, first));
         };
         auto for_each_record = [&](auto&& fn) { for_records(0, neighbours, fn); };
         // c - x_i, the difference negated: x86 subtracts a memory operand, not from one, so
