@@ -158,13 +158,13 @@ HWY_INLINE V Exp2NonPositive(D d, V x) {
 // Loads a parameter plane's lanes at column x; past the row end the lanes are copies.
 HWY_INLINE V LoadLanes(D d, const float* p, int valid) {
     if (valid == int(hn::Lanes(d))) return hn::LoadU(d, p);
-    HWY_ALIGN float tmp[kMaxLanes];
+    HWY_ALIGN float tmp[kMaxLanes] = {};
     for (size_t i = 0; i < hn::Lanes(d); ++i) tmp[i] = p[std::min<int>(int(i), valid - 1)];
     return hn::Load(d, tmp);
 }
 HWY_INLINE void StoreLanes(D d, V v, float* p, int valid) {
     if (valid == int(hn::Lanes(d))) return hn::StoreU(v, d, p);
-    HWY_ALIGN float tmp[kMaxLanes];
+    HWY_ALIGN float tmp[kMaxLanes] = {};
     hn::Store(v, d, tmp);
     for (int i = 0; i < valid; ++i) p[i] = tmp[i];
 }
@@ -454,7 +454,7 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
             const V e0 = hn::Sub(g0, t0), e1 = hn::Sub(g1, t1), e2 = hn::Sub(g2, t2);
             const V pixel_loss =
                 hn::Mul(hn::MulAdd(e2, e2, hn::MulAdd(e1, e1, hn::Mul(e0, e0))), den_inv);
-            HWY_ALIGN float lane_loss[kMaxLanes];
+            HWY_ALIGN float lane_loss[kMaxLanes] = {};
             hn::Store(pixel_loss, d, lane_loss);
             for (int i = 0; i < valid; ++i) loss += lane_loss[i];
             if (job.pixel_loss) StoreLanes(d, pixel_loss, job.pixel_loss + x0, valid);
