@@ -274,21 +274,26 @@ TEST(ParameterNetwork, DeterministicGradientAgreesWithTheFastOne) {
     for (size_t i = 0; i < fast.size(); ++i) ASSERT_NEAR(fast[i], fixed[i], 1e-4 * scale) << i;
 }
 
+// A batch of 3 runs its convolution passes one image per thread with 1 and 3 threads, and
+// batch-wide with 2: outputs and (deterministic) gradients must be the same bits.
 TEST(ParameterNetwork, DeterministicGradientIsTheSameForAnyThreadCount) {
     const int saved = omp_get_max_threads();
-    std::vector<std::vector<float>> results;
+    std::vector<std::vector<float>> outputs, gradients;
     for (int threads : {1, 2, 3}) {
         omp_set_num_threads(threads);
         ParameterNetwork net(6, 5, 3, 16, 13);
         Batch b = make_batch(net, 8);
         b.n = 3;
-        linear_loss(net, b);
+        const float* out = net.forward(b.input.data(), b.n, b.h, b.w, true);
+        outputs.emplace_back(out, out + size_t(b.n) * net.outputs() * b.h * b.w);
         net.backward(b.weights.data(), true);
-        results.push_back(net.gradients());
+        gradients.push_back(net.gradients());
     }
     omp_set_num_threads(saved);
-    EXPECT_EQ(results[0], results[1]);
-    EXPECT_EQ(results[0], results[2]);
+    EXPECT_EQ(outputs[0], outputs[1]);
+    EXPECT_EQ(outputs[0], outputs[2]);
+    EXPECT_EQ(gradients[0], gradients[1]);
+    EXPECT_EQ(gradients[0], gradients[2]);
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <string>
 #include <tuple>
+#include <unordered_map>
 
 #include "adam.hpp"
 #include "random.hpp"
@@ -135,20 +136,53 @@ struct Layer {
     memory::dims weight_dims() const { return {out, in, 3, 3}; }
 };
 
+// One 3x3 convolution pass over a batch, out = conv(in, K) (stride 1, zero padding 1): a
+// layer's forward, K = W, or its backward-data pass, K = T(W), W's transpose flipped,
+// T(W)[i][o][8 - k] = W[o][i][k]. oneDNN computes conv(., K) with either of two kernels: its
+// forward kernel with K, or its backward-data kernel with T(K) (the backward-data pass of
+// conv(., T(K)) is conv(., K)). Which is faster depends on the ISA (benchmarks/RESULTS.md,
+// "The network"), so each pass is planned with either.
+struct ConvPass {
+    enum class Kernel { forward, backward_data };
+    Kernel kernel = Kernel::forward;
+    bool transposed = false;  // K = T(W)
+    bool fused_bias = false;  // the primitive adds the bias (and applies the layer's ReLU)
+    dnnl::primitive batch_wide, one_image;  // one_image: planned for one image, one thread
+    memory weights;                         // K or T(K), as the primitive wants it
+    memory::desc in_one, out_one;           // one image's input and output
+    memory::desc scratchpad_one;
+
+    explicit operator bool() const { return bool(batch_wide); }
+    /// Whether the primitive's kernel is T(W) (else W).
+    bool wants_transposed() const { return transposed != (kernel == Kernel::backward_data); }
+    std::unordered_map<int, memory> args(const memory& in, const memory& out, const memory& bias,
+                                         const memory& scratchpad) const {
+        if (kernel == Kernel::backward_data)
+            return {{DNNL_ARG_DIFF_DST, in},
+                    {DNNL_ARG_WEIGHTS, weights},
+                    {DNNL_ARG_DIFF_SRC, out},
+                    {DNNL_ARG_SCRATCHPAD, scratchpad}};
+        std::unordered_map<int, memory> a = {{DNNL_ARG_SRC, in},
+                                             {DNNL_ARG_WEIGHTS, weights},
+                                             {DNNL_ARG_DST, out},
+                                             {DNNL_ARG_SCRATCHPAD, scratchpad}};
+        if (fused_bias) a.emplace(DNNL_ARG_BIAS, bias);
+        return a;
+    }
+};
+
 // Primitives and buffers for one (batch, height, width, training) shape.
 struct Plan {
     struct Step {
+        // The layer's own forward primitive, planned with layouts left to oneDNN: it fixes
+        // the activations' layouts and is the hint of the gradient primitives.
         dnnl::convolution_forward::primitive_desc fwd_pd;
-        dnnl::convolution_forward fwd;
-        memory src, weights, bias, dst;  // dst: this layer's activation (shared in inference)
-        // The same forward as a backward-data convolution (see plan_for), when oneDNN has a
-        // JIT kernel for it; its weights are the layer's transposed and flipped.
-        dnnl::convolution_backward_data fwd_as_bwd;
-        memory fwd_as_bwd_weights;
-        tag dst_tag = tag::undef;  // dst's layout, for the bias pass
+        memory src, bias, dst;  // dst: this layer's activation (shared in inference)
+        tag dst_tag = tag::undef;
+        ConvPass forward;  // src -> dst
         // training only
-        dnnl::convolution_backward_data bwd_data;
-        memory bwd_data_weights, diff_src;  // diff_src aliases the previous layer's diff_dst
+        ConvPass backward_data;  // diff_dst -> diff_src (not for the first layer)
+        memory diff_src;         // aliases the previous layer's diff_dst
         dnnl::convolution_backward_weights bwd_weights;
         memory bwd_src;  // the source in the weight gradient's layout (often = src)
         memory diff_dst, diff_weights;
@@ -162,8 +196,8 @@ struct Plan {
     memory user_input, user_output, user_grad_output;
     std::vector<Step> steps;
     int weights_version = -1;
-    memory scratchpad;  // shared by every primitive of the plan (they run one at a time)
-    // The per-image weight gradients' scratchpads, one per thread, of the largest layer's size.
+    memory scratchpad;  // shared by every batch-wide primitive of the plan (one at a time)
+    // The per-image primitives' scratchpads, one per thread, of the largest one's size.
     std::vector<memory> thread_scratchpads;
     size_t scratchpad_one_bytes = 0;
 };
@@ -182,8 +216,15 @@ struct ParameterNetwork::Impl {
     int logical_inputs = 0;
 
     Plan& plan_for(int batch, int height, int width, bool training);
-    void forward_as_backward_data(Plan::Step& s, const Layer& layer,
-                                  const dnnl::primitive_attr& attr, size_t& scratchpad_bytes);
+    bool plan_pass(ConvPass& pass, ConvPass::Kernel kernel, const memory::desc& in,
+                   const memory::desc& out, bool transposed, bool bias, bool relu,
+                   dnnl::prop_kind kind, bool jit_only, Plan& plan, size_t& scratchpad_bytes);
+    void plan_either(ConvPass& pass, ConvPass::Kernel first, const memory::desc& in,
+                     const memory::desc& out, bool transposed, bool bias, bool relu,
+                     dnnl::prop_kind kind, Plan& plan, size_t& scratchpad_bytes);
+    void run(const ConvPass& pass, const memory& in, const memory& out, const memory& bias,
+             Plan& plan);
+    void ensure_thread_scratchpads(Plan& plan, int threads);
     memory::desc first_layer_source(int batch, int height, int width);
     void upload_weights(Plan& plan);
     void reorder(memory from, memory to) { dnnl::reorder(from, to).execute(stream, from, to); }
@@ -362,40 +403,151 @@ memory::desc ParameterNetwork::Impl::first_layer_source(int batch, int height, i
     return memory::desc(dims, dt::f32, tag::nchw);
 }
 
-// A 3x3 convolution with stride 1 and padding 1 is the backward-data pass of the one whose
-// weights are its own with input and output channels swapped and the kernel flipped:
-// out[o](p) = sum_i,k W[o][i][k] in[i](p + k - 1) = sum_i,k W'[i][o][2 - k] in[i](p - (2 - k)
-// + 1). For our 16-channel layers oneDNN's backward-data kernels run far closer to the
-// peak than its forward ones (benchmarks/RESULTS.md, "The network"); bias and ReLU then
-// take one pass of their own. Left empty where that primitive would not be a JIT kernel
-// or would want other layouts.
-void ParameterNetwork::Impl::forward_as_backward_data(Plan::Step& s, const Layer& layer,
-                                                      const dnnl::primitive_attr& attr,
-                                                      size_t& scratchpad_bytes) {
+// Which of oneDNN's two kernels runs our passes faster: the forward one where oneDNN has an
+// AVX-512 kernel, else (AVX2) the backward-data one (benchmarks/RESULTS.md, "The network").
+static ConvPass::Kernel faster_kernel(const dnnl::convolution_forward::primitive_desc& natural) {
+    return std::string(natural.impl_info_str()).find("avx512") != std::string::npos
+               ? ConvPass::Kernel::forward
+               : ConvPass::Kernel::backward_data;
+}
+
+// Plans `pass`, in -> out (these layouts) with `kernel`, batch-wide and for one image on one
+// thread; with `bias` the layer's bias and, with `relu`, its ReLU, fused where the kernel can
+// (the forward one). Returns false, and leaves `pass` empty, where oneDNN has no kernel of
+// that kind for these layouts (with `jit_only`, no JIT one).
+bool ParameterNetwork::Impl::plan_pass(ConvPass& pass, ConvPass::Kernel kernel,
+                                       const memory::desc& in, const memory::desc& out,
+                                       bool transposed, bool bias, bool relu, dnnl::prop_kind kind,
+                                       bool jit_only, Plan& plan, size_t& scratchpad_bytes) {
     using namespace dnnl;
-    const memory::desc src = s.fwd_pd.src_desc(), dst = s.fwd_pd.dst_desc();
-    const memory::dims flipped_dims = {layer.in, layer.out, 3, 3}, one = {1, 1};
-    const memory::desc weights_any(flipped_dims, dt::f32, tag::any);
-    try {
-        for (tag t : {tag::nchw, tag::nChw8c, tag::nChw16c})
-            if (memory::desc(dst.dims(), dt::f32, t) == dst) s.dst_tag = t;
-        if (s.dst_tag == tag::undef) return;
+    const memory::dims one = {1, 1};
+    const bool fuse = bias && kernel == ConvPass::Kernel::forward;
+    primitive_attr attr;
+    attr.set_scratchpad_mode(scratchpad_mode::user);  // ours: see plan_for
+    if (fuse && relu) {
+        post_ops ops;
+        ops.append_eltwise(1.0f, algorithm::eltwise_relu, 0.0f, 0.0f);
+        attr.set_post_ops(ops);
+    }
+    struct Planned {
+        primitive prim;
+        memory::desc weights, scratchpad;
+    };
+    // The primitive for i -> o, or an empty one where it would want other layouts (or, with
+    // jit_only, is oneDNN's reference code).
+    auto make = [&](const memory::desc& i, const memory::desc& o) -> Planned {
+        const memory::dim ci = i.dims()[1], co = o.dims()[1];
+        auto jit = [&](const auto& pd) {
+            return !jit_only || std::string(pd.impl_info_str()).rfind("ref", 0) != 0;
+        };
+        if (kernel == ConvPass::Kernel::forward) {
+            const memory::desc w({co, ci, 3, 3}, dt::f32, tag::any);
+            const memory::desc b = fuse ? memory::desc({co}, dt::f32, tag::a) : memory::desc();
+            const auto pd = convolution_forward::primitive_desc(
+                convolution_forward::desc(kind, algorithm::convolution_direct, i, w, b, o, one, one,
+                                          one),
+                attr, engine);
+            if (!jit(pd) || pd.src_desc() != i || pd.dst_desc() != o) return {};
+            return {convolution_forward(pd), pd.weights_desc(), pd.scratchpad_desc()};
+        }
+        // The backward-data pass of the convolution o -> i.
+        const memory::desc w({ci, co, 3, 3}, dt::f32, tag::any);
         const auto hint = convolution_forward::primitive_desc(
-            convolution_forward::desc(prop_kind::forward_training, algorithm::convolution_direct,
-                                      dst, weights_any, src, one, one, one),
+            convolution_forward::desc(prop_kind::forward_training, algorithm::convolution_direct, o,
+                                      w, i, one, one, one),
             engine);
         const auto pd = convolution_backward_data::primitive_desc(
-            convolution_backward_data::desc(algorithm::convolution_direct, dst, weights_any, src,
-                                            one, one, one),
+            convolution_backward_data::desc(algorithm::convolution_direct, o, w, i, one, one, one),
             attr, engine, hint);
-        if (std::string(pd.impl_info_str()).rfind("ref", 0) == 0 || pd.diff_src_desc() != dst ||
-            pd.diff_dst_desc() != src)
-            return;
-        s.fwd_as_bwd = convolution_backward_data(pd);
-        s.fwd_as_bwd_weights = memory(pd.weights_desc(), engine);
-        scratchpad_bytes = std::max(scratchpad_bytes, pd.scratchpad_desc().get_size());
+        if (!jit(pd) || pd.diff_dst_desc() != i || pd.diff_src_desc() != o) return {};
+        return {convolution_backward_data(pd), pd.weights_desc(), pd.scratchpad_desc()};
+    };
+    auto one_image = [](const memory::desc& batch) {
+        memory::dims dims = batch.dims();
+        const tag t = layout_tag(batch, dims);
+        dims[0] = 1;
+        return memory::desc(dims, dt::f32, t);
+    };
+    try {
+        const Planned wide = make(in, out);
+        if (!wide.prim) return false;
+        // oneDNN fixes its work split when a primitive is created: one thread's.
+        const ThreadCountScope one_thread(1);
+        const Planned single = make(one_image(in), one_image(out));
+        if (!single.prim) return false;
+        pass.kernel = kernel, pass.transposed = transposed, pass.fused_bias = fuse;
+        pass.batch_wide = wide.prim, pass.one_image = single.prim;
+        pass.weights = memory(wide.weights, engine);
+        pass.in_one = one_image(in), pass.out_one = one_image(out);
+        pass.scratchpad_one = single.scratchpad;
+        scratchpad_bytes = std::max(scratchpad_bytes, wide.scratchpad.get_size());
+        plan.scratchpad_one_bytes =
+            std::max(plan.scratchpad_one_bytes, single.scratchpad.get_size());
+        return true;
     } catch (const dnnl::error&) {
-        // no such primitive for this shape: the layer keeps its forward primitive
+        return false;  // no such primitive for this shape
+    }
+}
+
+// Plans `pass` with kernel `first`, or the other one where oneDNN has no JIT kernel of that,
+// or else (narrow layers) with whatever code oneDNN has for the pass's own kind.
+void ParameterNetwork::Impl::plan_either(ConvPass& pass, ConvPass::Kernel first,
+                                         const memory::desc& in, const memory::desc& out,
+                                         bool transposed, bool bias, bool relu,
+                                         dnnl::prop_kind kind, Plan& plan,
+                                         size_t& scratchpad_bytes) {
+    const ConvPass::Kernel second = first == ConvPass::Kernel::forward
+                                        ? ConvPass::Kernel::backward_data
+                                        : ConvPass::Kernel::forward;
+    for (ConvPass::Kernel k : {first, second})
+        if (plan_pass(pass, k, in, out, transposed, bias, relu, kind, true, plan, scratchpad_bytes))
+            return;
+    const ConvPass::Kernel own =
+        transposed ? ConvPass::Kernel::backward_data : ConvPass::Kernel::forward;
+    if (!plan_pass(pass, own, in, out, transposed, bias, relu, kind, false, plan, scratchpad_bytes))
+        throw std::runtime_error("parameter network: oneDNN has no convolution for a " +
+                                 std::to_string(in.dims()[1]) + " -> " +
+                                 std::to_string(out.dims()[1]) + " channel layer");
+}
+
+void ParameterNetwork::Impl::ensure_thread_scratchpads(Plan& plan, int threads) {
+    while (plan.thread_scratchpads.size() < size_t(threads))
+        plan.thread_scratchpads.emplace_back(
+            memory::desc({memory::dim(std::max<size_t>(plan.scratchpad_one_bytes, 1))}, dt::u8,
+                         tag::x),
+            engine);
+}
+
+// Runs `pass` over a batch: where the images share evenly among the threads, one image per
+// thread, each single-threaded (faster than oneDNN's split of the batch, and the same bits:
+// no convolution pass splits a sum between threads); else batch-wide.
+void ParameterNetwork::Impl::run(const ConvPass& pass, const memory& in, const memory& out,
+                                 const memory& bias, Plan& plan) {
+    const int batch = plan.batch, threads = omp_get_max_threads();
+    if (batch % threads != 0) {
+        pass.batch_wide.execute(stream, pass.args(in, out, bias, plan.scratchpad));
+        stream.wait();
+        return;
+    }
+    ensure_thread_scratchpads(plan, threads);
+    const size_t in_bytes = in.get_desc().get_size() / size_t(batch);
+    const size_t out_bytes = out.get_desc().get_size() / size_t(batch);
+    char* const in_base = static_cast<char*>(in.get_data_handle());
+    char* const out_base = static_cast<char*>(out.get_data_handle());
+#pragma omp parallel
+    {
+        dnnl::stream own(engine);
+        const memory scratchpad(
+            pass.scratchpad_one, engine,
+            plan.thread_scratchpads[size_t(omp_get_thread_num())].get_data_handle());
+#pragma omp for schedule(static)
+        for (int n = 0; n < batch; ++n) {
+            pass.one_image.execute(
+                own, pass.args(memory(pass.in_one, engine, in_base + size_t(n) * in_bytes),
+                               memory(pass.out_one, engine, out_base + size_t(n) * out_bytes), bias,
+                               scratchpad));
+            own.wait();
+        }
     }
 }
 
@@ -444,36 +596,27 @@ Plan& ParameterNetwork::Impl::plan_for(int batch, int height, int width, bool tr
             convolution_forward::desc(kind, algorithm::convolution_direct, src_desc, weights_any,
                                       bias_desc, dst_any, strides, padding, padding),
             attr, engine);
-        s.fwd = convolution_forward(s.fwd_pd);
-        scratchpad_bytes = std::max(scratchpad_bytes, s.fwd_pd.scratchpad_desc().get_size());
         s.src = l == 0 ? (s.fwd_pd.src_desc() == user_desc ? plan.user_input
                                                            : memory(s.fwd_pd.src_desc(), engine))
                        : plan.steps[l - 1].dst;
-        s.weights = memory(s.fwd_pd.weights_desc(), engine);
         s.bias = memory(bias_desc, engine);
         // Inference keeps no activations for a backward pass: layer l writes over layer
         // l - 2's output (same shape and layout), so a frame needs two activation buffers
         // instead of one per layer.
-        const bool reuse =
-            !training && l >= 2 && plan.steps[l - 2].dst.get_desc() == s.fwd_pd.dst_desc();
-        s.dst = reuse ? plan.steps[l - 2].dst : memory(s.fwd_pd.dst_desc(), engine);
-        forward_as_backward_data(s, layer, own_scratchpad, scratchpad_bytes);
+        const memory::desc dst_desc = s.fwd_pd.dst_desc();
+        const bool reuse = !training && l >= 2 && plan.steps[l - 2].dst.get_desc() == dst_desc;
+        s.dst = reuse ? plan.steps[l - 2].dst : memory(dst_desc, engine);
+        s.dst_tag = layout_tag(dst_desc, dst_dims);
+        const ConvPass::Kernel kernel = faster_kernel(s.fwd_pd);
+        plan_either(s.forward, kernel, s.src.get_desc(), dst_desc, false, true, hidden, kind, plan,
+                    scratchpad_bytes);
 
         if (training) {
-            const memory::desc dst_desc = s.fwd_pd.dst_desc();
             s.diff_dst = memory(dst_desc, engine);
             if (l > 0) {
-                auto bd_pd = convolution_backward_data::primitive_desc(
-                    convolution_backward_data::desc(algorithm::convolution_direct,
-                                                    s.fwd_pd.src_desc(), weights_any, dst_desc,
-                                                    strides, padding, padding),
-                    own_scratchpad, engine, s.fwd_pd);
-                if (bd_pd.diff_src_desc() != plan.steps[l - 1].dst.get_desc())
-                    throw std::runtime_error("parameter network: backward-data layout mismatch");
-                s.bwd_data = convolution_backward_data(bd_pd);
-                scratchpad_bytes = std::max(scratchpad_bytes, bd_pd.scratchpad_desc().get_size());
-                s.bwd_data_weights = memory(bd_pd.weights_desc(), engine);
                 s.diff_src = plan.steps[l - 1].diff_dst;
+                plan_either(s.backward_data, kernel, dst_desc, s.diff_src.get_desc(), true, false,
+                            false, prop_kind::forward_training, plan, scratchpad_bytes);
             }
             // The weight gradient may want its source in another layout than the forward
             // (the first layer's plain NCHW input has only a reference implementation). Its
@@ -535,21 +678,18 @@ void ParameterNetwork::Impl::upload_weights(Plan& plan) {
         Layer& layer = layers[l];
         Plan::Step& s = plan.steps[l];
         memory master({layer.weight_dims(), dt::f32, tag::oihw}, engine, layer.weights.data());
-        reorder(master, s.weights);
-        if (s.fwd_as_bwd) {  // W'[i][o][8 - k] = W[o][i][k]
-            std::vector<float> flipped(layer.weights.size());
-            for (int o = 0; o < layer.out; ++o)
-                for (int i = 0; i < layer.in; ++i)
-                    for (int k = 0; k < 9; ++k)
-                        flipped[(size_t(i) * layer.out + o) * 9 + size_t(8 - k)] =
-                            layer.weights[(size_t(o) * layer.in + i) * 9 + size_t(k)];
-            memory plain({{layer.in, layer.out, 3, 3}, dt::f32, tag::oihw}, engine, flipped.data());
-            reorder(plain, s.fwd_as_bwd_weights);
-            stream.wait();  // `flipped` dies here
-        }
+        std::vector<float> t(layer.weights.size());  // T(W)[i][o][8 - k] = W[o][i][k]
+        for (int o = 0; o < layer.out; ++o)
+            for (int i = 0; i < layer.in; ++i)
+                for (int k = 0; k < 9; ++k)
+                    t[(size_t(i) * layer.out + o) * 9 + size_t(8 - k)] =
+                        layer.weights[(size_t(o) * layer.in + i) * 9 + size_t(k)];
+        memory transposed({{layer.in, layer.out, 3, 3}, dt::f32, tag::oihw}, engine, t.data());
+        for (ConvPass* pass : {&s.forward, &s.backward_data})
+            if (*pass) reorder(pass->wants_transposed() ? transposed : master, pass->weights);
+        stream.wait();  // `t` dies here
         std::copy(layer.bias.begin(), layer.bias.end(),
                   static_cast<float*>(s.bias.get_data_handle()));
-        if (plan.training && l > 0) reorder(master, s.bwd_data_weights);
     }
     plan.weights_version = version;
 }
@@ -565,22 +705,11 @@ const float* ParameterNetwork::forward(const float* input, int batch, int height
     if (between_layers && !between_layers()) return nullptr;  // the input's reorder and plan
     for (size_t l = 0; l < plan.steps.size(); ++l) {
         Plan::Step& s = plan.steps[l];
-        if (s.fwd_as_bwd) {
-            s.fwd_as_bwd.execute(m.stream, {{DNNL_ARG_DIFF_DST, s.src},
-                                            {DNNL_ARG_WEIGHTS, s.fwd_as_bwd_weights},
-                                            {DNNL_ARG_DIFF_SRC, s.dst},
-                                            {DNNL_ARG_SCRATCHPAD, plan.scratchpad}});
-            m.stream.wait();
+        m.run(s.forward, s.src, s.dst, s.bias, plan);
+        if (!s.forward.fused_bias)
             add_bias(static_cast<float*>(s.dst.get_data_handle()), s.dst.get_desc().dims(),
                      s.dst_tag, static_cast<const float*>(s.bias.get_data_handle()),
                      l + 1 < plan.steps.size());
-        } else {
-            s.fwd.execute(m.stream, {{DNNL_ARG_SRC, s.src},
-                                     {DNNL_ARG_WEIGHTS, s.weights},
-                                     {DNNL_ARG_BIAS, s.bias},
-                                     {DNNL_ARG_DST, s.dst},
-                                     {DNNL_ARG_SCRATCHPAD, plan.scratchpad}});
-        }
         if (between_layers) {
             m.stream.wait();
             if (!between_layers()) return nullptr;
@@ -603,18 +732,12 @@ void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
     // when asked for bits that do not depend on the thread count.
     const int threads = omp_get_max_threads();
     const bool per_image = deterministic || plan.batch % threads == 0;
-    if (per_image)
-        while (plan.thread_scratchpads.size() < size_t(threads))
-            plan.thread_scratchpads.emplace_back(
-                memory::desc({memory::dim(std::max<size_t>(plan.scratchpad_one_bytes, 1))}, dt::u8,
-                             tag::x),
-                m.engine);
+    if (per_image) m.ensure_thread_scratchpads(plan, threads);
 
     for (size_t l = m.layers.size(); l-- > 0;) {
         Plan::Step& s = plan.steps[l];
         Layer& layer = m.layers[l];
-        // Through this layer's ReLU and its bias, image by image; the bias gradients are
-        // summed in image order below.
+        // Through this layer's ReLU and its bias, image by image.
         const int batch = plan.batch;
         const memory::dims dims = s.diff_dst.get_desc().dims();
         const memory::dim block = channel_block(layout_tag(s.diff_dst.get_desc(), dims), layer.out);
@@ -637,9 +760,13 @@ void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
             else
                 relu_bias_backward(diff, act, layer.out, plane, block, sums);
         }
-        for (int n = 0; n < batch; ++n)
-            for (int i = 0; i < layer.out; ++i)
-                layer.grad_bias[size_t(i)] += bias_sums[size_t(n) * size_t(layer.out) + size_t(i)];
+        // This pass's bias gradient, summed in image order, then added (as the weights' are).
+        for (int i = 0; i < layer.out; ++i) {
+            float pass_sum = 0.0f;
+            for (int n = 0; n < batch; ++n)
+                pass_sum += bias_sums[size_t(n) * size_t(layer.out) + size_t(i)];
+            layer.grad_bias[size_t(i)] += pass_sum;
+        }
         // This pass's weight gradient in OIHW, added to the accumulated one below.
         std::vector<float>& plain = m.plain_gradient;
         plain.resize(layer.grad_weights.size());
@@ -689,12 +816,7 @@ void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
         }
         m.stream.wait();
         for (size_t i = 0; i < plain.size(); ++i) layer.grad_weights[i] += plain[i];
-        if (l > 0) {
-            s.bwd_data.execute(m.stream, {{DNNL_ARG_DIFF_DST, s.diff_dst},
-                                          {DNNL_ARG_WEIGHTS, s.bwd_data_weights},
-                                          {DNNL_ARG_DIFF_SRC, s.diff_src},
-                                          {DNNL_ARG_SCRATCHPAD, plan.scratchpad}});
-        }
+        if (l > 0) m.run(s.backward_data, s.diff_dst, s.diff_src, {}, plan);
     }
     m.stream.wait();
 }
