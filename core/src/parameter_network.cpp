@@ -140,8 +140,8 @@ struct Layer {
 // layer's forward, K = W, or its backward-data pass, K = T(W), W's transpose flipped,
 // T(W)[i][o][8 - k] = W[o][i][k]. oneDNN computes conv(., K) with either of two kernels: its
 // forward kernel with K, or its backward-data kernel with T(K) (the backward-data pass of
-// conv(., T(K)) is conv(., K)). Which is faster depends on the ISA (benchmarks/RESULTS.md,
-// "The network"), so each pass is planned with either.
+// conv(., T(K)) is conv(., K)). Which is faster depends on the ISA, so each pass is planned
+// with either (benchmarks/RESULTS.md: "The network" for AVX2, "Fifth round" for AVX-512).
 struct ConvPass {
     enum class Kernel { forward, backward_data };
     Kernel kernel = Kernel::forward;
@@ -403,8 +403,8 @@ memory::desc ParameterNetwork::Impl::first_layer_source(int batch, int height, i
     return memory::desc(dims, dt::f32, tag::nchw);
 }
 
-// Which of oneDNN's two kernels runs our passes faster: the forward one where oneDNN has an
-// AVX-512 kernel, else (AVX2) the backward-data one (benchmarks/RESULTS.md, "The network").
+// Which of oneDNN's two kernels runs our passes faster (see ConvPass): the forward one where
+// oneDNN has an AVX-512 kernel, else (AVX2) the backward-data one.
 static ConvPass::Kernel faster_kernel(const dnnl::convolution_forward::primitive_desc& natural) {
     return std::string(natural.impl_info_str()).find("avx512") != std::string::npos
                ? ConvPass::Kernel::forward
