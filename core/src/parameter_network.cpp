@@ -224,7 +224,8 @@ struct ParameterNetwork::Impl {
                      dnnl::prop_kind kind, Plan& plan, size_t& scratchpad_bytes);
     void run(const ConvPass& pass, const memory& in, const memory& out, const memory& bias,
              Plan& plan);
-    void ensure_thread_scratchpads(Plan& plan, int threads);
+    template <class Fn>
+    void for_each_image(Plan& plan, const memory::desc& scratchpad, Fn&& fn);
     memory::desc first_layer_source(int batch, int height, int width);
     void upload_weights(Plan& plan);
     void reorder(memory from, memory to) { dnnl::reorder(from, to).execute(stream, from, to); }
@@ -510,12 +511,28 @@ void ParameterNetwork::Impl::plan_either(ConvPass& pass, ConvPass::Kernel first,
                                  std::to_string(out.dims()[1]) + " channel layer");
 }
 
-void ParameterNetwork::Impl::ensure_thread_scratchpads(Plan& plan, int threads) {
-    while (plan.thread_scratchpads.size() < size_t(threads))
+// Calls fn(n, stream, scratchpad) for every image n of the plan's batch, the images shared
+// among the OpenMP threads and each run single-threaded, with the thread's own stream and
+// scratchpad (`scratchpad`: the descriptor of the primitive that fn runs).
+template <class Fn>
+void ParameterNetwork::Impl::for_each_image(Plan& plan, const memory::desc& scratchpad, Fn&& fn) {
+    while (plan.thread_scratchpads.size() < size_t(omp_get_max_threads()))
         plan.thread_scratchpads.emplace_back(
             memory::desc({memory::dim(std::max<size_t>(plan.scratchpad_one_bytes, 1))}, dt::u8,
                          tag::x),
             engine);
+#pragma omp parallel
+    {
+        dnnl::stream own(engine);
+        const memory thread_scratchpad(
+            scratchpad, engine,
+            plan.thread_scratchpads[size_t(omp_get_thread_num())].get_data_handle());
+#pragma omp for schedule(static)
+        for (int n = 0; n < plan.batch; ++n) {
+            fn(n, own, thread_scratchpad);
+            own.wait();
+        }
+    }
 }
 
 // Runs `pass` over a batch: where the images share evenly among the threads, one image per
@@ -529,26 +546,16 @@ void ParameterNetwork::Impl::run(const ConvPass& pass, const memory& in, const m
         stream.wait();
         return;
     }
-    ensure_thread_scratchpads(plan, threads);
     const size_t in_bytes = in.get_desc().get_size() / size_t(batch);
     const size_t out_bytes = out.get_desc().get_size() / size_t(batch);
     char* const in_base = static_cast<char*>(in.get_data_handle());
     char* const out_base = static_cast<char*>(out.get_data_handle());
-#pragma omp parallel
-    {
-        dnnl::stream own(engine);
-        const memory scratchpad(
-            pass.scratchpad_one, engine,
-            plan.thread_scratchpads[size_t(omp_get_thread_num())].get_data_handle());
-#pragma omp for schedule(static)
-        for (int n = 0; n < batch; ++n) {
-            pass.one_image.execute(
-                own, pass.args(memory(pass.in_one, engine, in_base + size_t(n) * in_bytes),
-                               memory(pass.out_one, engine, out_base + size_t(n) * out_bytes), bias,
-                               scratchpad));
-            own.wait();
-        }
-    }
+    for_each_image(plan, pass.scratchpad_one, [&](int n, dnnl::stream& own, const memory& pad) {
+        pass.one_image.execute(
+            own,
+            pass.args(memory(pass.in_one, engine, in_base + size_t(n) * in_bytes),
+                      memory(pass.out_one, engine, out_base + size_t(n) * out_bytes), bias, pad));
+    });
 }
 
 Plan& ParameterNetwork::Impl::plan_for(int batch, int height, int width, bool training) {
@@ -732,7 +739,6 @@ void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
     // when asked for bits that do not depend on the thread count.
     const int threads = omp_get_max_threads();
     const bool per_image = deterministic || plan.batch % threads == 0;
-    if (per_image) m.ensure_thread_scratchpads(plan, threads);
 
     for (size_t l = m.layers.size(); l-- > 0;) {
         Plan::Step& s = plan.steps[l];
@@ -788,14 +794,8 @@ void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
             const size_t dst_bytes = s.diff_dst.get_desc().get_size() / size_t(batch);
             char* src_base = static_cast<char*>(s.bwd_src.get_data_handle());
             char* dst_base = static_cast<char*>(s.diff_dst.get_data_handle());
-#pragma omp parallel
-            {
-                dnnl::stream stream(m.engine);
-                const memory scratchpad(
-                    s.scratchpad_one, m.engine,
-                    plan.thread_scratchpads[size_t(omp_get_thread_num())].get_data_handle());
-#pragma omp for schedule(static)
-                for (int n = 0; n < batch; ++n) {
+            m.for_each_image(
+                plan, s.scratchpad_one, [&](int n, dnnl::stream& stream, const memory& scratchpad) {
                     float* out = per_image_sums.data() + size_t(n) * stride;
                     s.bwd_weights_one.execute(
                         stream,
@@ -804,9 +804,7 @@ void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
                           memory(s.diff_dst_one, m.engine, dst_base + n * dst_bytes)},
                          {DNNL_ARG_DIFF_WEIGHTS, memory(s.diff_weights_one, m.engine, out)},
                          {DNNL_ARG_SCRATCHPAD, scratchpad}});
-                    stream.wait();
-                }
-            }
+                });
             float* total = per_image_sums.data();
             for (int n = 1; n < batch; ++n) {
                 const float* g = per_image_sums.data() + size_t(n) * stride;
