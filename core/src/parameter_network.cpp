@@ -226,6 +226,11 @@ struct ParameterNetwork::Impl {
              Plan& plan);
     template <class Fn>
     void for_each_image(Plan& plan, const memory::desc& scratchpad, Fn&& fn);
+    // Whether the plan's images share evenly among the threads: then each image runs on one
+    // thread, single-threaded (faster than oneDNN's split of the batch, benchmarks/RESULTS.md).
+    static bool images_share_evenly(const Plan& plan) {
+        return plan.batch % omp_get_max_threads() == 0;
+    }
     memory::desc first_layer_source(int batch, int height, int width);
     void upload_weights(Plan& plan);
     void reorder(memory from, memory to) { dnnl::reorder(from, to).execute(stream, from, to); }
@@ -473,13 +478,14 @@ bool ParameterNetwork::Impl::plan_pass(ConvPass& pass, ConvPass::Kernel kernel,
         const Planned wide = make(in, out);
         if (!wide.prim) return false;
         // oneDNN fixes its work split when a primitive is created: one thread's.
+        const memory::desc in_one = one_image(in), out_one = one_image(out);
         const ThreadCountScope one_thread(1);
-        const Planned single = make(one_image(in), one_image(out));
+        const Planned single = make(in_one, out_one);
         if (!single.prim) return false;
         pass.kernel = kernel, pass.transposed = transposed, pass.fused_bias = fuse;
         pass.batch_wide = wide.prim, pass.one_image = single.prim;
         pass.weights = memory(wide.weights, engine);
-        pass.in_one = one_image(in), pass.out_one = one_image(out);
+        pass.in_one = in_one, pass.out_one = out_one;
         pass.scratchpad_one = single.scratchpad;
         scratchpad_bytes = std::max(scratchpad_bytes, wide.scratchpad.get_size());
         plan.scratchpad_one_bytes =
@@ -535,13 +541,13 @@ void ParameterNetwork::Impl::for_each_image(Plan& plan, const memory::desc& scra
     }
 }
 
-// Runs `pass` over a batch: where the images share evenly among the threads, one image per
-// thread, each single-threaded (faster than oneDNN's split of the batch, and the same bits:
-// no convolution pass splits a sum between threads); else batch-wide.
+// Runs `pass` over a batch: one image per thread where the images share evenly among the
+// threads (the same bits as batch-wide: no convolution pass splits a sum between threads);
+// else batch-wide.
 void ParameterNetwork::Impl::run(const ConvPass& pass, const memory& in, const memory& out,
                                  const memory& bias, Plan& plan) {
-    const int batch = plan.batch, threads = omp_get_max_threads();
-    if (batch % threads != 0) {
+    const int batch = plan.batch;
+    if (!images_share_evenly(plan)) {
         pass.batch_wide.execute(stream, pass.args(in, out, bias, plan.scratchpad));
         stream.wait();
         return;
@@ -685,15 +691,22 @@ void ParameterNetwork::Impl::upload_weights(Plan& plan) {
         Layer& layer = layers[l];
         Plan::Step& s = plan.steps[l];
         memory master({layer.weight_dims(), dt::f32, tag::oihw}, engine, layer.weights.data());
-        std::vector<float> t(layer.weights.size());  // T(W)[i][o][8 - k] = W[o][i][k]
-        for (int o = 0; o < layer.out; ++o)
-            for (int i = 0; i < layer.in; ++i)
-                for (int k = 0; k < 9; ++k)
-                    t[(size_t(i) * layer.out + o) * 9 + size_t(8 - k)] =
-                        layer.weights[(size_t(o) * layer.in + i) * 9 + size_t(k)];
-        memory transposed({{layer.in, layer.out, 3, 3}, dt::f32, tag::oihw}, engine, t.data());
-        for (ConvPass* pass : {&s.forward, &s.backward_data})
-            if (*pass) reorder(pass->wants_transposed() ? transposed : master, pass->weights);
+        std::vector<float> t;  // T(W)[i][o][8 - k] = W[o][i][k], made where a pass wants it
+        memory transposed;
+        for (ConvPass* pass : {&s.forward, &s.backward_data}) {
+            if (!*pass) continue;
+            if (pass->wants_transposed() && t.empty()) {
+                t.resize(layer.weights.size());
+                for (int o = 0; o < layer.out; ++o)
+                    for (int i = 0; i < layer.in; ++i)
+                        for (int k = 0; k < 9; ++k)
+                            t[(size_t(i) * layer.out + o) * 9 + size_t(8 - k)] =
+                                layer.weights[(size_t(o) * layer.in + i) * 9 + size_t(k)];
+                transposed =
+                    memory({{layer.in, layer.out, 3, 3}, dt::f32, tag::oihw}, engine, t.data());
+            }
+            reorder(pass->wants_transposed() ? transposed : master, pass->weights);
+        }
         stream.wait();  // `t` dies here
         std::copy(layer.bias.begin(), layer.bias.end(),
                   static_cast<float*>(s.bias.get_data_handle()));
@@ -734,11 +747,9 @@ void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
     Plan& plan = *m.last_training;
     plan.user_grad_output.set_data_handle(const_cast<float*>(grad_output));
     m.reorder(plan.user_grad_output, plan.steps.back().diff_dst);
-    // Weight gradients image by image, each single-threaded, when the images share evenly
-    // among the threads (faster than oneDNN's batch split there, benchmarks/RESULTS.md) or
-    // when asked for bits that do not depend on the thread count.
-    const int threads = omp_get_max_threads();
-    const bool per_image = deterministic || plan.batch % threads == 0;
+    // Weight gradients image by image, each single-threaded, where the images share evenly
+    // among the threads or when asked for bits that do not depend on the thread count.
+    const bool per_image = deterministic || Impl::images_share_evenly(plan);
 
     for (size_t l = m.layers.size(); l-- > 0;) {
         Plan::Step& s = plan.steps[l];
