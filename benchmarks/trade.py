@@ -11,12 +11,13 @@ the corrected, denoised and noisy images against the reference.
 
 --seeds "0 1 2" repeats every configuration per seed (trade.md then adds seed averages and the
 presets' relMSE reductions relative to the denoised input); --presets "" and --epochs ""
---windows "" leave those parts out; --merge old.csv adds the new runs to an earlier trade.csv
-(a new run replaces an old one of the same case, configuration and seed); with --resume it
-runs only what that CSV lacks (an interrupted study goes on). A sweep point whose
-options are the paper preset's (epochs=20, window=19) is not run again where the paper preset's
-run of that case and seed exists (here or in --merge): its row is that run's (same options, seed
-and threads give bit-identical output), marked same_as=paper.
+--windows "" leave those parts out; --cases "fence/128spp/*" keeps the cases whose
+scene/budget/denoiser matches one of the patterns (shell globs); --merge old.csv adds the new
+runs to an earlier trade.csv (a new run replaces an old one of the same case, configuration and
+seed); with --resume it runs only what that CSV lacks (an interrupted study goes on). A sweep
+point whose options are the paper preset's (epochs=20, window=19) is not run again where the
+paper preset's run of that case and seed exists (here or in --merge): its row is that run's
+(same options, seed and threads give bit-identical output), marked same_as=paper.
 
 Data layout: <dir>/**/<scene>_<spp>spp_{A,B}[_<denoiser>].exr + <scene>_ref.exr (the repo's
 example frame example_{A,B,ref}.exr works too). Passes: denoised = Composite.Combined,
@@ -32,6 +33,7 @@ trade.md, trade.csv and trade.png into --out.
 import argparse
 import collections
 import csv
+import fnmatch
 import functools
 import json
 import math
@@ -81,6 +83,15 @@ def find_cases(data):
             dens = [den] if den else list(manifest(a.parent).get("denoisers", {})) or ["-"]
             cases += [Case(scene, budget, d, str(a), str(b), str(ref)) for d in dens]
     return cases
+
+
+def select_cases(cases, patterns, data):
+    """The cases whose scene/budget/denoiser matches one of the glob patterns (--cases)."""
+    kept = [c for c in cases
+            if any(fnmatch.fnmatchcase(f"{c.scene}/{c.budget}/{c.denoiser}", p) for p in patterns)]
+    if not kept:
+        sys.exit(f"trade: no case of --data {' '.join(data)} matches --cases {' '.join(patterns)}")
+    return kept
 
 
 def case_layout(case):
@@ -201,8 +212,7 @@ def seed_means(rows):
         groups.setdefault((case_key(r), r["config"]), []).append(r)
     out = {}
     for key, rs in groups.items():
-        mean = lambda k: (sum(r[k] for r in rs) / len(rs)
-                          if all(r[k] != "" for r in rs) else "")
+        mean = lambda k: (mean_of([r[k] for r in rs]) if all(r[k] != "" for r in rs) else "")
         out[key] = {"n": len(rs), "seeds": sorted(int(r["seed"]) for r in rs),
                     "loaded": any(loaded(r) for r in rs),
                     "seconds": mean("seconds"), "cpu_seconds": mean("cpu_seconds"),
@@ -215,6 +225,14 @@ def seed_means(rows):
     return out
 
 
+def mean_of(values):
+    """The mean, exactly the value where all are equal (ten seeds that all fell back to the
+    denoised image are not 1 ulp worse than it)."""
+    if all(v == values[0] for v in values):
+        return values[0]
+    return math.fsum(values) / len(values)
+
+
 def geometric_mean(values):
     return math.exp(sum(map(math.log, values)) / len(values))
 
@@ -224,8 +242,8 @@ def standard_error(values):
     n = len(values)
     if n < 2:
         return 0.0
-    mean = sum(values) / n
-    return math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1) / n)
+    mean = mean_of(values)
+    return math.sqrt(math.fsum((v - mean) ** 2 for v in values) / (n - 1) / n)
 
 
 def loaded(r):
@@ -402,9 +420,8 @@ def plot(rows, path):
     panel per set (tuning, validation); a preset's point names the share of the frame the
     safety net gave back to the denoised input."""
     means = seed_means(rows)
-    nseeds = max((m["n"] for m in means.values()), default=1)
     rows = [dict(m["row"], seconds=m["seconds"], rel_to_denoised=m["rel_to_denoised"],
-                 denoised_share=m["denoised_share"], loaded=m["loaded"])
+                 denoised_share=m["denoised_share"], loaded=m["loaded"], n=m["n"])
             for m in means.values()]
     mixed = len({r["loaded"] for r in rows}) > 1  # some runs timed on a busy machine
     splits = [s for s in ("tuning", "validation") if any(r["split"] == s for r in rows)]
@@ -414,9 +431,12 @@ def plot(rows, path):
     import matplotlib.ticker
     fig, axes = plt.subplots(1, len(splits), figsize=(11 * len(splits), 6.5), squeeze=False)
     for ax, split in zip(axes[0], splits):
-        plot_split(ax, [r for r in rows if r["split"] == split], mixed, plt, matplotlib)
+        part = [r for r in rows if r["split"] == split]
+        plot_split(ax, part, mixed, plt, matplotlib)
+        low, high = min(r["n"] for r in part), max(r["n"] for r in part)
+        seeds = f"{low}" if low == high else f"{low}–{high}"
         ax.set_title(f"{split} scenes: speed-accuracy trade (lower is better; dashed = "
-                     "denoised input)" + (f"\nmeans over {nseeds} seeds" if nseeds > 1 else ""),
+                     "denoised input)" + (f"\nmeans over {seeds} seeds" if high > 1 else ""),
                      fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
@@ -527,6 +547,10 @@ def main():
     ap.add_argument("--resume", action="store_true",
                     help="with --merge: run only what the merged CSV lacks (an interrupted "
                     "study goes on where it stopped)")
+    ap.add_argument("--cases", nargs="+", metavar="PATTERN",
+                    help='only cases whose scene/budget/denoiser matches a pattern, e.g. '
+                    '"fence/128spp/*" (shell globs; "-" for a budget or denoiser the files do '
+                    'not name)')
     ap.add_argument("--threads", type=int, default=0, help="0 = all cores")
     ap.add_argument("--quick", action="store_true", help="presets only, no sweeps")
     ap.add_argument("--epochs", type=int_list, default=[1, 2, 5, 10, 20, 40])
@@ -542,6 +566,8 @@ def main():
     if not cases:
         sys.exit(f"trade: no <scene>[_<spp>spp]_{{A,B}}.exr + <scene>_ref.exr in "
                  f"{' '.join(args.data)}")
+    if args.cases:
+        cases = select_cases(cases, args.cases, args.data)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     seeds = args.seeds if args.seeds else [args.seed]
