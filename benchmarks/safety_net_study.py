@@ -2,27 +2,33 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The safety net's constants: variants of it applied to the same corrected halves.
 
-For each scene and budget of ../shared/data and each denoiser (the seed files' bilateral
-Composite, NFOR, and OIDN as Cycles runs it: sspc.oidn.denoise), one preset corrects the frame
-with the safety net off (halves=True: g_A, g_B); then variants of the net, re-implemented here
-in NumPy after core/src/error_estimate.cpp, blend those halves with the denoised ones, and each
-result is measured against the reference (relMSE over the denoised input's):
+For each case, one preset corrects the frame with the safety net off (halves=True: g_A, g_B);
+then variants of the net, re-implemented here in NumPy after core/src/error_estimate.cpp,
+blend those halves with the denoised ones, and each result is measured against the reference
+(relMSE over the denoised input's):
 
     none        no net
     plain       the net per 16² tile against the other half's noisy image as it is
     capN        that image capped at N (d + 0.1), d the 5x5 box mean of the denoised brightness
     capN+fK     and the whole frame back to the denoised image unless the uncapped-by-tiles
                 correction's estimated gain is more than K standard errors (the engine: cap4+f1)
+    oracleT     each T² tile's blend weight chosen with the reference, the least-squares one
+                (oracle1: each pixel's): what no reference-free choice between the correction
+                and the denoised image can beat, so a bound on what a better net could give
+
+The cases: on ../shared/data each scene and budget with each denoiser (the seed files'
+bilateral Composite, NFOR, and OIDN as Cycles runs it: sspc.oidn.denoise); on a folder of
+validation scenes (benchmarks/validation_scenes.py) the cases of their manifests, as
+benchmarks/trade.py finds them. --cases takes trade.py's globs (scene/budget/denoiser).
 
 Runs in the project's .venv (pyoidn); the corrected halves are kept in --cache (one .npz per
 case) so that variants can be tried again without training:
 
     PYTHONPATH=build/python .venv/bin/python benchmarks/safety_net_study.py \\
-        --data ../shared/data [--preset auto] [--cache /tmp/safety_net_cache]
+        --data ../shared/data [--preset auto] [--cache /tmp/safety_net_cache] [--cases GLOB...]
 """
 
 import argparse
-import glob
 import os
 import sys
 from pathlib import Path
@@ -33,38 +39,53 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 import trade  # noqa: E402  (the EXR reader and the case finder)
 
-LAYERS = ["ViewLayer.Combined", "ViewLayer.Denoising Albedo", "ViewLayer.Denoising Normal",
-          "ViewLayer.AO", "Composite.Combined"]
+FEATURES = ["ViewLayer.Denoising Albedo", "ViewLayer.Denoising Normal", "ViewLayer.AO"]
 VARIANTS = [("none", None), ("plain", dict(cap=None)), ("cap2", dict(cap=2)),
             ("cap4", dict(cap=4)), ("cap8", dict(cap=8)), ("cap4+f0", dict(cap=4, frame=0)),
-            ("cap4+f1", dict(cap=4, frame=1)), ("cap4+f2", dict(cap=4, frame=2))]
+            ("cap4+f1", dict(cap=4, frame=1)), ("cap4+f2", dict(cap=4, frame=2)),
+            ("oracle16", dict(oracle=16)), ("oracle8", dict(oracle=8)), ("oracle4", dict(oracle=4)),
+            ("oracle1", dict(oracle=1))]
 
 
-def dump_case(preset, scene, budget, denoiser, path, data):
+def case_images(case):
+    """(A passes, B passes, [z_A, z_B], reference, noisy layer) of one trade.py case; a
+    shared-data case named "oidn" is denoised here, as Cycles would."""
+    import sspc.oidn
+    layout = trade.case_layout(case)
+    noisy = layout["noisy"]
+    layers = [noisy, layout["denoised"]] + FEATURES
+    A, B = (trade.load_passes(p, layers) for p in (case.a, case.b))
+    ref = trade.load_passes(case.ref, ["ViewLayer.Combined"])["ViewLayer.Combined"]
+    if case.denoiser == "oidn" and layout["split"] == "tuning":
+        z = [sspc.oidn.denoise(h[noisy], h["ViewLayer.Denoising Albedo"],
+                               h["ViewLayer.Denoising Normal"]) for h in (A, B)]
+    else:
+        z = [h[layout["denoised"]] for h in (A, B)]
+    z = [np.ascontiguousarray(x[..., :3], dtype=np.float32) for x in z]
+    return A, B, z, ref, noisy
+
+
+def dump_case(preset, case, path):
     """Corrects one case with the net off and saves y, z, g and the reference."""
     import sspc
-    import sspc.oidn
-    stem = os.path.join(data, scene, "%s_%s" % (scene, budget))
-    A, B = (trade.load_passes(stem + s, LAYERS) for s in ("_A.exr", "_B.exr"))
-    ref = trade.load_passes(os.path.join(data, scene, scene + "_ref.exr"),
-                            ["ViewLayer.Combined"])["ViewLayer.Combined"]
-    if denoiser == "oidn":
-        z = [sspc.oidn.denoise(h["ViewLayer.Combined"], h["ViewLayer.Denoising Albedo"],
-                               h["ViewLayer.Denoising Normal"]) for h in (A, B)]
-    elif denoiser == "bilateral":
-        z = [h["Composite.Combined"] for h in (A, B)]
-    else:
-        z = [next(iter(trade.load_passes(stem + s, ["Composite.Combined"]).values()))
-             for s in ("_A_nfor.exr", "_B_nfor.exr")]
-    z = [np.ascontiguousarray(x[..., :3], dtype=np.float32) for x in z]
+    A, B, z, ref, noisy = case_images(case)
     kw = {}
-    for key, layer in (("albedo", "ViewLayer.Denoising Albedo"),
-                       ("normal", "ViewLayer.Denoising Normal"), ("visibility", "ViewLayer.AO")):
-        kw[key + "_a"], kw[key + "_b"] = A[layer], B[layer]
-    _, _, (ga, gb) = sspc.correct(A["ViewLayer.Combined"], B["ViewLayer.Combined"], z[0], z[1],
-                                  preset=preset, seed=0, safety_net=False, halves=True, **kw)
-    np.savez(path, ya=A["ViewLayer.Combined"][..., :3], yb=B["ViewLayer.Combined"][..., :3],
-             za=z[0], zb=z[1], ga=ga, gb=gb, ref=ref[..., :3])
+    for key, layer in zip(("albedo", "normal", "visibility"), FEATURES):
+        if layer in A and layer in B:
+            kw[key + "_a"], kw[key + "_b"] = A[layer], B[layer]
+    _, _, (ga, gb) = sspc.correct(A[noisy], B[noisy], z[0], z[1], preset=preset, seed=0,
+                                  safety_net=False, halves=True, **kw)
+    np.savez(path, ya=A[noisy][..., :3], yb=B[noisy][..., :3], za=z[0], zb=z[1], ga=ga, gb=gb,
+             ref=ref[..., :3])
+
+
+def study_cases(data):
+    """trade.py's cases, each shared-data frame once more with OIDN as the denoiser."""
+    cases = trade.find_cases(data)
+    tuning = [c for c in cases if trade.case_layout(c)["split"] == "tuning"]
+    frames = sorted({c[:2] + c[3:] for c in tuning if c.denoiser == "-"})
+    oidn = [trade.Case(s, b, "oidn", a, bb, r) for s, b, a, bb, r in frames]
+    return sorted(cases + oidn)
 
 
 def box5(m):
@@ -74,15 +95,38 @@ def box5(m):
     return sum(rows[2 + dy:2 + dy + h, :] for dy in range(-2, 3)) / 25.0
 
 
+def tile_sums(m, tile):
+    """The sums of m over its tile x tile blocks (the last ones cut by the edges)."""
+    rows = np.add.reduceat(m, np.arange(0, m.shape[0], tile), axis=0)
+    return np.add.reduceat(rows, np.arange(0, m.shape[1], tile), axis=1)
+
+
+def least_squares_weight(num, den):
+    """num / den clipped to [0, 1]; 1 (the correction) where den is 0."""
+    return np.where(den > 0, np.clip(num / np.where(den > 0, den, 1), 0, 1), 1.0)
+
+
+def per_pixel(a, tile, shape):
+    """Each tile's value of a at its pixels, as an H x W x 1 array."""
+    return np.repeat(np.repeat(a, tile, 0), tile, 1)[:shape[0], :shape[1], None]
+
+
 def relmse(x, ref):
     m = ref.mean(-1, keepdims=True)
     return float(((x - ref) ** 2 / (m * m + 1e-2)).mean())
 
 
-def net(d, cap=None, frame=None, tile=16):
-    """The blended output of variant (cap, frame) and the share of tiles given back."""
+def net(d, cap=None, frame=None, oracle=None, tile=16):
+    """The blended output of variant (cap, frame, oracle) and the share of tiles given back."""
     ya, yb, za, zb, ga, gb = (d[n].astype(np.float64) for n in ("ya", "yb", "za", "zb", "ga",
                                                                 "gb"))
+    if oracle:  # the weight that minimises the output's relMSE, per tile of that size
+        ref, g, z = d["ref"].astype(np.float64), (ga + gb) / 2, (za + zb) / 2
+        m = ref.mean(-1, keepdims=True)
+        w = 1 / (m * m + 1e-2)
+        a = least_squares_weight(tile_sums(((ref - z) * (g - z) * w).sum(-1), oracle),
+                                 tile_sums(((g - z) ** 2 * w).sum(-1), oracle))
+        return np.maximum(z + per_pixel(a, oracle, g.shape) * (g - z), 0), float(np.mean(a < 0.5))
     dd = box5(((za + zb) / 2).mean(-1))
     w = (1 / (3 * (dd * dd + 1e-2)))[..., None]
     if cap:
@@ -95,19 +139,13 @@ def net(d, cap=None, frame=None, tile=16):
                        for g, z, yo, yh in halves)
         if gain <= frame * np.sqrt(variance):
             return np.maximum((za + zb) / 2, 0), 1.0
-    out = np.zeros_like(ga)
-    back = []
-    H, W = dd.shape
-    for y0 in range(0, H, tile):
-        for x0 in range(0, W, tile):
-            s = np.s_[y0:y0 + tile, x0:x0 + tile]
-            num = sum(((yo[s] - z[s]) * (g[s] - z[s]) * w[s]).sum() for g, z, yo, _ in halves)
-            den = sum(((g[s] - z[s]) ** 2 * w[s]).sum() for g, z, yo, _ in halves)
-            a = float(np.clip(num / den, 0, 1)) if den > 0 else 1.0
-            back.append(a < 0.5)
-            for g, z, _, _ in halves:
-                out[s] += 0.5 * (z[s] + a * (g[s] - z[s]))
-    return np.maximum(out, 0), float(np.mean(back))
+    # Each tile's least-squares weight of the correction, from the two halves' sums.
+    num = sum(tile_sums(((yo - z) * (g - z) * w).sum(-1), tile) for g, z, yo, _ in halves)
+    den = sum(tile_sums(((g - z) ** 2 * w).sum(-1), tile) for g, z, yo, _ in halves)
+    a = least_squares_weight(num, den)
+    at = per_pixel(a, tile, ga.shape)
+    out = sum(0.5 * (z + at * (g - z)) for g, z, _, _ in halves)
+    return np.maximum(out, 0), float(np.mean(a < 0.5))
 
 
 def main():
@@ -115,20 +153,23 @@ def main():
     ap.add_argument("--data", required=True)
     ap.add_argument("--preset", default="auto")
     ap.add_argument("--cache", default="/tmp/safety_net_cache")
+    ap.add_argument("--cases", nargs="+", default=["*"], metavar="GLOB",
+                    help="scene/budget/denoiser globs, as benchmarks/trade.py takes them")
     args = ap.parse_args()
     os.makedirs(args.cache, exist_ok=True)
-    frames = sorted({(c[0], c[1]) for c in trade.find_cases(args.data)})
-    for scene, budget in frames:
-        for denoiser in ("bilateral", "nfor", "oidn"):
-            name = "%s_%s_%s_%s.npz" % (args.preset, scene, budget, denoiser)
-            path = os.path.join(args.cache, name)
-            if not os.path.isfile(path):
-                dump_case(args.preset, scene, budget, denoiser, path, args.data)
+    cases = trade.select_cases(study_cases(args.data), args.cases, [args.data])
+    paths = []
+    for case in cases:
+        name = "%s_%s_%s_%s.npz" % (args.preset, case.scene, case.budget, case.denoiser)
+        paths.append(os.path.join(args.cache, name))
+        if not os.path.isfile(paths[-1]):
+            print("correcting %s %s %s" % case[:3], file=sys.stderr, flush=True)
+            dump_case(args.preset, case, paths[-1])
     names = [v[0] for v in VARIANTS]
     print("| case | denoised relMSE | " + " | ".join(names) + " |")
     print("|---|---|" + "---|" * len(names))
     ratios = {n: [] for n in names}
-    for path in sorted(glob.glob(os.path.join(args.cache, args.preset + "_*.npz"))):
+    for path in paths:
         d = np.load(path)
         ref = d["ref"].astype(np.float64)
         denoised = relmse((d["za"] + d["zb"]) / 2, ref)
