@@ -39,7 +39,6 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 import trade  # noqa: E402  (the EXR reader and the case finder)
 
-FEATURES = ["ViewLayer.Denoising Albedo", "ViewLayer.Denoising Normal", "ViewLayer.AO"]
 VARIANTS = [("none", None), ("plain", dict(cap=None)), ("cap2", dict(cap=2)),
             ("cap4", dict(cap=4)), ("cap8", dict(cap=8)), ("cap4+f0", dict(cap=4, frame=0)),
             ("cap4+f1", dict(cap=4, frame=1)), ("cap4+f2", dict(cap=4, frame=2)),
@@ -50,13 +49,13 @@ VARIANTS = [("none", None), ("plain", dict(cap=None)), ("cap2", dict(cap=2)),
 def case_images(case):
     """(A passes, B passes, [z_A, z_B], reference, noisy layer) of one trade.py case; a
     shared-data case named "oidn" is denoised here, as Cycles would."""
-    import sspc.oidn
     layout = trade.case_layout(case)
     noisy = layout["noisy"]
-    layers = [noisy, layout["denoised"]] + FEATURES
+    layers = [noisy, layout["denoised"]] + list(trade.FEATURE_LAYERS.values())
     A, B = (trade.load_passes(p, layers) for p in (case.a, case.b))
     ref = trade.load_passes(case.ref, ["ViewLayer.Combined"])["ViewLayer.Combined"]
     if case.denoiser == "oidn" and layout["split"] == "tuning":
+        import sspc.oidn
         z = [sspc.oidn.denoise(h[noisy], h["ViewLayer.Denoising Albedo"],
                                h["ViewLayer.Denoising Normal"]) for h in (A, B)]
     else:
@@ -69,12 +68,8 @@ def dump_case(preset, case, path):
     """Corrects one case with the net off and saves y, z, g and the reference."""
     import sspc
     A, B, z, ref, noisy = case_images(case)
-    kw = {}
-    for key, layer in zip(("albedo", "normal", "visibility"), FEATURES):
-        if layer in A and layer in B:
-            kw[key + "_a"], kw[key + "_b"] = A[layer], B[layer]
     _, _, (ga, gb) = sspc.correct(A[noisy], B[noisy], z[0], z[1], preset=preset, seed=0,
-                                  safety_net=False, halves=True, **kw)
+                                  safety_net=False, halves=True, **trade.feature_kwargs(A, B))
     np.savez(path, ya=A[noisy][..., :3], yb=B[noisy][..., :3], za=z[0], zb=z[1], ga=ga, gb=gb,
              ref=ref[..., :3])
 
@@ -82,9 +77,8 @@ def dump_case(preset, case, path):
 def study_cases(data):
     """trade.py's cases, each shared-data frame once more with OIDN as the denoiser."""
     cases = trade.find_cases(data)
-    tuning = [c for c in cases if trade.case_layout(c)["split"] == "tuning"]
-    frames = sorted({c[:2] + c[3:] for c in tuning if c.denoiser == "-"})
-    oidn = [trade.Case(s, b, "oidn", a, bb, r) for s, b, a, bb, r in frames]
+    oidn = [c._replace(denoiser="oidn") for c in cases
+            if c.denoiser == "-" and trade.case_layout(c)["split"] == "tuning"]
     return sorted(cases + oidn)
 
 

@@ -57,6 +57,8 @@ NAME = re.compile(r"^(?P<scene>.+?)(?:_(?P<spp>\d+)spp)?_A(?:_(?P<den>\w+))?\.ex
 
 Case = collections.namedtuple("Case", "scene budget denoiser a b ref")
 SHARED_PASSES = {"noisy": "ViewLayer.Combined", "denoised": "Composite.Combined"}
+FEATURE_LAYERS = {"albedo": "ViewLayer.Denoising Albedo", "normal": "ViewLayer.Denoising Normal",
+                  "visibility": "ViewLayer.AO"}
 
 
 @functools.lru_cache(maxsize=None)
@@ -120,19 +122,21 @@ def load_passes(path, layers):
     return out
 
 
+def feature_kwargs(A, B):
+    """sspc.correct's feature arguments (albedo_a, albedo_b, ...) from the halves' passes, for
+    each feature both halves hold."""
+    return {f"{key}_{h}": P[layer] for key, layer in FEATURE_LAYERS.items()
+            if layer in A and layer in B for h, P in (("a", A), ("b", B))}
+
+
 def run_one(job):
     """Child mode: one configuration, one JSON line on stdout."""
     import sspc
     noisy, denoised = job["noisy"], job["denoised"]
-    layers = [noisy, denoised, "ViewLayer.Denoising Albedo", "ViewLayer.Denoising Normal",
-              "ViewLayer.AO"]
+    layers = [noisy, denoised] + list(FEATURE_LAYERS.values())
     A, B = load_passes(job["a"], layers), load_passes(job["b"], layers)
     ref = load_passes(job["ref"], ["ViewLayer.Combined"])["ViewLayer.Combined"]
-    kw = {}
-    for key, layer in (("albedo", "ViewLayer.Denoising Albedo"),
-                       ("normal", "ViewLayer.Denoising Normal"), ("visibility", "ViewLayer.AO")):
-        if layer in A and layer in B:
-            kw[key + "_a"], kw[key + "_b"] = A[layer], B[layer]
+    kw = feature_kwargs(A, B)
     kw.update(job["overrides"])
     loaded_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # kB on Linux
     try:
