@@ -17,9 +17,11 @@
 #include "parameter_network.hpp"
 #include "patch_grid.hpp"
 #include "peak_flops.hpp"
+#include "random.hpp"
 #include "random_frame.hpp"
 #include "scene_loader.hpp"
 #include "sspc/sspc.hpp"
+#include "weight_gradient.hpp"
 
 namespace sspc::bench {
 namespace {
@@ -125,6 +127,26 @@ BENCHMARK(BM_NetworkTrainingStep)
     ->ArgNames({"layers", "width", "batch", "deterministic"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// One image's weight gradient of a 16 -> 16 layer, 128² (the kernel is single-threaded).
+void BM_WeightGradient(benchmark::State& state) {
+    const int side = 128, channels = 16;
+    const size_t n = size_t(channels) * side * side;
+    std::vector<float> x(n), g(n);
+    SplitMix64 rng(5);
+    for (float& v : x) v = float(rng.uniform());
+    for (float& v : g) v = float(rng.uniform() - 0.5);
+    std::vector<float> partial(weight_gradient_floats(channels, channels));
+    for (auto _ : state) {
+        weight_gradient(partial.data(), {x.data(), channels, side, side},
+                        {g.data(), channels, side, side}, 0, side);
+        benchmark::ClobberMemory();
+    }
+    state.counters["GFLOP/s"] =
+        benchmark::Counter(2.0 * side * side * channels * channels * 9 * 1e-9,
+                           benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_WeightGradient)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_NetworkInference(benchmark::State& state) {
     const int side = int(state.range(0));

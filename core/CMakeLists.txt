@@ -17,6 +17,7 @@ add_library(sspc_core
     src/record.cpp
     src/report.cpp
     src/temporal_history.cpp
+    src/weight_gradient.cpp
 )
 add_library(sspc::core ALIAS sspc_core)
 target_include_directories(sspc_core

@@ -26,6 +26,7 @@ add_executable(sspc_core_tests
     test_patch_grid.cpp
     test_temporal_history.cpp
     test_warm_start.cpp
+    test_weight_gradient.cpp
 )
 target_link_libraries(sspc_core_tests PRIVATE sspc::core_internals hwy::hwy GTest::gtest_main)
 # Fast: all but the tests that run full corrections again and again (CorrectDeterminism, and

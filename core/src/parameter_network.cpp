@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The parameter network on oneDNN: forward, backward-data and backward-weights convolution
-// primitives. Master weights live in plain OIHW (Glorot init and Adam work there); each
-// primitive gets them reordered into whatever blocked layout it chose.
+// primitives (the weight gradient on weight_gradient.hpp's kernel where that is faster).
+// Master weights live in plain OIHW (Glorot init and Adam work there); each primitive gets
+// them reordered into whatever blocked layout it chose.
 #include "parameter_network.hpp"
 
 #include <omp.h>
@@ -20,6 +21,7 @@
 #include "adam.hpp"
 #include "random.hpp"
 #include "thread_count_scope.hpp"
+#include "weight_gradient.hpp"
 
 namespace sspc {
 
@@ -186,6 +188,8 @@ struct Plan {
         dnnl::convolution_backward_weights bwd_weights;
         memory bwd_src;  // the source in the weight gradient's layout (often = src)
         memory diff_dst, diff_weights;
+        // Our weight gradient instead of oneDNN's (own_weight_gradient_fits()).
+        bool own_weight_gradient = false;
         // the per-image path: one image at a time, single-threaded, fixed-order sum
         dnnl::convolution_backward_weights bwd_weights_one;
         memory::desc src_one, diff_dst_one;
@@ -212,6 +216,7 @@ struct ParameterNetwork::Impl {
     int adam_t = 0;
     std::vector<float> plain_gradient;       // one layer's gradient of one backward pass, OIHW
     std::vector<float> per_image_gradients;  // the per-image path's, blocked, then summed
+    std::vector<float> weight_partials;      // own_weight_gradient()'s, one per piece of work
     std::vector<float> per_image_bias;       // each image's bias gradient, then summed
     int logical_inputs = 0;
 
@@ -232,6 +237,8 @@ struct ParameterNetwork::Impl {
         return plan.batch % omp_get_max_threads() == 0;
     }
     memory::desc first_layer_source(int batch, int height, int width);
+    void own_weight_gradient(const Plan::Step& s, const Layer& layer, int batch,
+                             size_t image_floats, const float* diff_base);
     void upload_weights(Plan& plan);
     void reorder(memory from, memory to) { dnnl::reorder(from, to).execute(stream, from, to); }
 };
@@ -407,6 +414,19 @@ memory::desc ParameterNetwork::Impl::first_layer_source(int batch, int height, i
         }
     }
     return memory::desc(dims, dt::f32, tag::nchw);
+}
+
+// Whether a layer's weight gradient runs on ours (weight_gradient.hpp) rather than oneDNN's:
+// where oneDNN's is its AVX2 kernel, which ours beats (benchmarks/RESULTS.md, "The weight
+// gradient"; oneDNN's AVX-512 one was not measured against it), and the activations are
+// blocked by our vector width.
+static bool own_weight_gradient_fits(const dnnl::convolution_backward_weights::primitive_desc& pd,
+                                     const memory::desc& src, const memory::dims& src_dims,
+                                     const memory::desc& diff_dst, const memory::dims& dst_dims) {
+    const memory::dim block = weight_gradient_block();
+    return std::string(pd.impl_info_str()) == "jit:avx2" &&
+           channel_block(layout_tag(src, src_dims), src_dims[1]) == block &&
+           channel_block(layout_tag(diff_dst, dst_dims), dst_dims[1]) == block;
 }
 
 // Which of oneDNN's two kernels runs our passes faster (see ConvPass): the forward one where
@@ -640,21 +660,22 @@ Plan& ParameterNetwork::Impl::plan_for(int batch, int height, int width, bool tr
                     algorithm::convolution_direct, memory::desc(src_dims, dt::f32, tag::any),
                     weights_any, dst_desc, strides, padding, padding),
                 own_scratchpad, engine, s.fwd_pd);
-            s.bwd_weights = convolution_backward_weights(bwd_weights_pd);
-            scratchpad_bytes =
-                std::max(scratchpad_bytes, bwd_weights_pd.scratchpad_desc().get_size());
             const memory::desc src_used = bwd_weights_pd.src_desc();
             s.bwd_src = src_used == s.src.get_desc() ? s.src : memory(src_used, engine);
-            s.diff_weights = memory(bwd_weights_pd.diff_weights_desc(), engine);
-
-            // Deterministic variant: planned for one thread (oneDNN fixes its work split, and
-            // its barriers, when the primitive is created), run one image per OpenMP thread,
-            // so each image's gradient is computed the same way on any machine.
-            const memory::dims one_src = {1, layer.in, height, width};
-            const memory::dims one_dst = {1, layer.out, height, width};
-            s.src_one = memory::desc(one_src, dt::f32, layout_tag(src_used, src_dims));
-            s.diff_dst_one = memory::desc(one_dst, dt::f32, layout_tag(dst_desc, dst_dims));
-            {
+            s.own_weight_gradient =
+                own_weight_gradient_fits(bwd_weights_pd, src_used, src_dims, dst_desc, dst_dims);
+            if (!s.own_weight_gradient) {
+                s.bwd_weights = convolution_backward_weights(bwd_weights_pd);
+                scratchpad_bytes =
+                    std::max(scratchpad_bytes, bwd_weights_pd.scratchpad_desc().get_size());
+                s.diff_weights = memory(bwd_weights_pd.diff_weights_desc(), engine);
+                // Deterministic variant: planned for one thread (oneDNN fixes its work split, and
+                // its barriers, when the primitive is created), run one image per OpenMP thread,
+                // so each image's gradient is computed the same way on any machine.
+                const memory::dims one_src = {1, layer.in, height, width};
+                const memory::dims one_dst = {1, layer.out, height, width};
+                s.src_one = memory::desc(one_src, dt::f32, layout_tag(src_used, src_dims));
+                s.diff_dst_one = memory::desc(one_dst, dt::f32, layout_tag(dst_desc, dst_dims));
                 const ThreadCountScope one_thread(1);
                 auto one_fwd = convolution_forward::primitive_desc(
                     convolution_forward::desc(prop_kind::forward_training,
@@ -741,6 +762,39 @@ const float* ParameterNetwork::forward(const float* input, int batch, int height
     return static_cast<const float*>(plan.user_output.get_data_handle());
 }
 
+// Pieces of each image's rows that own_weight_gradient() computes apart: a fixed number, so
+// that the sum is the same for any thread count, and enough that a batch not divisible by
+// the thread count still shares evenly.
+constexpr int kRowPieces = 4;
+
+// Layer `s`'s weight gradient of this pass into plain_gradient (OIHW): each piece of each
+// image's rows by one thread, then the pieces summed in order.
+void ParameterNetwork::Impl::own_weight_gradient(const Plan::Step& s, const Layer& layer, int batch,
+                                                 size_t image_floats, const float* diff_base) {
+    const memory::dims dims = s.diff_dst.get_desc().dims();
+    const int height = int(dims[2]), width = int(dims[3]);
+    const size_t floats = weight_gradient_floats(layer.in, layer.out);
+    const int pieces = batch * kRowPieces;
+    weight_partials.resize(size_t(pieces) * floats);
+    const size_t src_floats = s.bwd_src.get_desc().get_size() / sizeof(float) / size_t(batch);
+    const float* src_base = static_cast<const float*>(s.bwd_src.get_data_handle());
+#pragma omp parallel for schedule(static)
+    for (int piece = 0; piece < pieces; ++piece) {
+        const int n = piece / kRowPieces, k = piece % kRowPieces;
+        const BlockedImage x{src_base + size_t(n) * src_floats, layer.in, height, width};
+        const BlockedImage g{diff_base + size_t(n) * image_floats, layer.out, height, width};
+        weight_gradient(weight_partials.data() + size_t(piece) * floats, x, g,
+                        k * height / kRowPieces, (k + 1) * height / kRowPieces);
+    }
+    float* total = weight_partials.data();
+    for (int piece = 1; piece < pieces; ++piece) {
+        const float* p = weight_partials.data() + size_t(piece) * floats;
+        for (size_t i = 0; i < floats; ++i) total[i] += p[i];
+    }
+    std::fill(plain_gradient.begin(), plain_gradient.end(), 0.0f);
+    add_to_oihw(plain_gradient.data(), total, layer.in, layer.out);
+}
+
 void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
     Impl& m = *impl_;
     if (!m.last_training) throw std::logic_error("parameter network: backward before forward");
@@ -789,7 +843,9 @@ void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
         plain.resize(layer.grad_weights.size());
         memory plain_memory({layer.weight_dims(), dt::f32, tag::oihw}, m.engine, plain.data());
         if (s.bwd_src != s.src) m.reorder(s.src, s.bwd_src);
-        if (!per_image) {
+        if (s.own_weight_gradient) {
+            m.own_weight_gradient(s, layer, batch, image_floats, diff_base);
+        } else if (!per_image) {
             s.bwd_weights.execute(m.stream, {{DNNL_ARG_SRC, s.bwd_src},
                                              {DNNL_ARG_DIFF_DST, s.diff_dst},
                                              {DNNL_ARG_DIFF_WEIGHTS, s.diff_weights},

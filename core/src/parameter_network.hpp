@@ -33,7 +33,8 @@ class ParameterNetwork {
     /// and adds the weight gradients to the accumulated ones, so that a batch can be passed
     /// through the network in several smaller pieces. `deterministic`: fixed-order
     /// reduction over the images, so the gradients do not depend on the thread count (chosen
-    /// without it too where the batch divides evenly among the threads: it is faster there).
+    /// without it too where the batch divides evenly among the threads: it is faster there;
+    /// the weight gradient of weight_gradient.hpp, where it runs, always sums in one order).
     void backward(const float* grad_output, bool deterministic);
 
     /// One Adam step (beta1 0.9, beta2 0.999, eps 1e-7, Keras' bias correction) with the
