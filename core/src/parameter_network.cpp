@@ -128,6 +128,17 @@ void add_bias(float* data, const memory::dims& dims, tag t, const float* bias, b
     }
 }
 
+// Sums `count` pieces of `stride` floats into the first, in piece order (so the bits do
+// not depend on which thread computed which piece), and returns it.
+float* sum_pieces(std::vector<float>& pieces, int count, size_t stride) {
+    float* total = pieces.data();
+    for (int n = 1; n < count; ++n) {
+        const float* p = pieces.data() + size_t(n) * stride;
+        for (size_t i = 0; i < stride; ++i) total[i] += p[i];
+    }
+    return total;
+}
+
 }  // namespace
 
 // One conv layer's master parameters, their gradients and Adam state.
@@ -214,10 +225,10 @@ struct ParameterNetwork::Impl {
     Plan* last_training = nullptr;
     int version = 0;  // bumped by every Adam step: reorders of master weights are cached
     int adam_t = 0;
-    std::vector<float> plain_gradient;       // one layer's gradient of one backward pass, OIHW
-    std::vector<float> per_image_gradients;  // the per-image path's, blocked, then summed
-    std::vector<float> weight_partials;      // own_weight_gradient()'s, one per piece of work
-    std::vector<float> per_image_bias;       // each image's bias gradient, then summed
+    std::vector<float> plain_gradient;  // one layer's gradient of one backward pass, OIHW
+    // The weight gradient's pieces (an image's, or a band of its rows'), then their sum.
+    std::vector<float> piece_gradients;
+    std::vector<float> per_image_bias;  // each image's bias gradient, then summed
     int logical_inputs = 0;
 
     Plan& plan_for(int batch, int height, int width, bool training);
@@ -420,13 +431,14 @@ memory::desc ParameterNetwork::Impl::first_layer_source(int batch, int height, i
 // where oneDNN's is its AVX2 kernel, which ours beats (benchmarks/RESULTS.md, "The weight
 // gradient"; oneDNN's AVX-512 one was not measured against it), and the activations are
 // blocked by our vector width.
-static bool own_weight_gradient_fits(const dnnl::convolution_backward_weights::primitive_desc& pd,
-                                     const memory::desc& src, const memory::dims& src_dims,
-                                     const memory::desc& diff_dst, const memory::dims& dst_dims) {
+static bool own_weight_gradient_fits(const dnnl::convolution_backward_weights::primitive_desc& pd) {
     const memory::dim block = weight_gradient_block();
-    return std::string(pd.impl_info_str()) == "jit:avx2" &&
-           channel_block(layout_tag(src, src_dims), src_dims[1]) == block &&
-           channel_block(layout_tag(diff_dst, dst_dims), dst_dims[1]) == block;
+    auto blocked = [block](const memory::desc& desc) {
+        const memory::dims dims = desc.dims();
+        return channel_block(layout_tag(desc, dims), dims[1]) == block;
+    };
+    return std::string(pd.impl_info_str()) == "jit:avx2" && blocked(pd.src_desc()) &&
+           blocked(pd.diff_dst_desc());
 }
 
 // Which of oneDNN's two kernels runs our passes faster (see ConvPass): the forward one where
@@ -662,8 +674,7 @@ Plan& ParameterNetwork::Impl::plan_for(int batch, int height, int width, bool tr
                 own_scratchpad, engine, s.fwd_pd);
             const memory::desc src_used = bwd_weights_pd.src_desc();
             s.bwd_src = src_used == s.src.get_desc() ? s.src : memory(src_used, engine);
-            s.own_weight_gradient =
-                own_weight_gradient_fits(bwd_weights_pd, src_used, src_dims, dst_desc, dst_dims);
+            s.own_weight_gradient = own_weight_gradient_fits(bwd_weights_pd);
             if (!s.own_weight_gradient) {
                 s.bwd_weights = convolution_backward_weights(bwd_weights_pd);
                 scratchpad_bytes =
@@ -775,7 +786,7 @@ void ParameterNetwork::Impl::own_weight_gradient(const Plan::Step& s, const Laye
     const int height = int(dims[2]), width = int(dims[3]);
     const size_t floats = weight_gradient_floats(layer.in, layer.out);
     const int pieces = batch * kRowPieces;
-    weight_partials.resize(size_t(pieces) * floats);
+    piece_gradients.resize(size_t(pieces) * floats);
     const size_t src_floats = s.bwd_src.get_desc().get_size() / sizeof(float) / size_t(batch);
     const float* src_base = static_cast<const float*>(s.bwd_src.get_data_handle());
 #pragma omp parallel for schedule(static)
@@ -783,16 +794,12 @@ void ParameterNetwork::Impl::own_weight_gradient(const Plan::Step& s, const Laye
         const int n = piece / kRowPieces, k = piece % kRowPieces;
         const BlockedImage x{src_base + size_t(n) * src_floats, layer.in, height, width};
         const BlockedImage g{diff_base + size_t(n) * image_floats, layer.out, height, width};
-        weight_gradient(weight_partials.data() + size_t(piece) * floats, x, g,
+        weight_gradient(piece_gradients.data() + size_t(piece) * floats, x, g,
                         k * height / kRowPieces, (k + 1) * height / kRowPieces);
     }
-    float* total = weight_partials.data();
-    for (int piece = 1; piece < pieces; ++piece) {
-        const float* p = weight_partials.data() + size_t(piece) * floats;
-        for (size_t i = 0; i < floats; ++i) total[i] += p[i];
-    }
     std::fill(plain_gradient.begin(), plain_gradient.end(), 0.0f);
-    add_to_oihw(plain_gradient.data(), total, layer.in, layer.out);
+    add_to_oihw(plain_gradient.data(), sum_pieces(piece_gradients, pieces, floats), layer.in,
+                layer.out);
 }
 
 void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
@@ -855,7 +862,7 @@ void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
             // Each image's gradient by one thread, then their sum in image order (in the
             // primitive's blocked layout: one reorder per layer, not one per image).
             const size_t stride = s.diff_weights_one.get_size() / sizeof(float);
-            std::vector<float>& per_image_sums = m.per_image_gradients;
+            std::vector<float>& per_image_sums = m.piece_gradients;
             per_image_sums.resize(size_t(batch) * stride);
             const size_t src_bytes = s.bwd_src.get_desc().get_size() / size_t(batch);
             const size_t dst_bytes = s.diff_dst.get_desc().get_size() / size_t(batch);
@@ -872,11 +879,7 @@ void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
                          {DNNL_ARG_DIFF_WEIGHTS, memory(s.diff_weights_one, m.engine, out)},
                          {DNNL_ARG_SCRATCHPAD, scratchpad}});
                 });
-            float* total = per_image_sums.data();
-            for (int n = 1; n < batch; ++n) {
-                const float* g = per_image_sums.data() + size_t(n) * stride;
-                for (size_t i = 0; i < stride; ++i) total[i] += g[i];
-            }
+            float* total = sum_pieces(per_image_sums, batch, stride);
             m.reorder(memory(s.diff_weights_one, m.engine, total), plain_memory);
         }
         m.stream.wait();

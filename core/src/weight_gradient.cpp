@@ -20,6 +20,17 @@
 
 #include "weight_gradient.hpp"
 
+#ifndef SSPC_WEIGHT_GRADIENT_SHARED_
+#define SSPC_WEIGHT_GRADIENT_SHARED_
+namespace sspc::detail {
+// Floats of a partial: a vector per output block, input channel and kernel tap.
+inline std::size_t partial_floats(int inputs, int outputs, int lanes) {
+    return std::size_t((outputs + lanes - 1) / lanes) * std::size_t(inputs) * 9 *
+           std::size_t(lanes);
+}
+}  // namespace sspc::detail
+#endif
+
 HWY_BEFORE_NAMESPACE();
 namespace sspc::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
@@ -84,7 +95,7 @@ void WeightGradient(float* partial, const BlockedImage& x, const BlockedImage& g
                     int row_end) {
     const int lanes = Block();
     const int blocks = (g.channels + lanes - 1) / lanes;
-    std::fill(partial, partial + std::ptrdiff_t(blocks) * x.channels * 9 * lanes, 0.0f);
+    std::fill(partial, partial + detail::partial_floats(x.channels, g.channels, lanes), 0.0f);
     for (int y = row_begin; y < row_end; ++y)
         for (int ky = 0; ky < 3; ++ky) {
             if (y + ky - 1 < 0 || y + ky - 1 >= x.height) continue;  // zero padding rows
@@ -116,9 +127,7 @@ HWY_EXPORT(WeightGradient);
 int weight_gradient_block() { return HWY_DYNAMIC_DISPATCH(Block)(); }
 
 std::size_t weight_gradient_floats(int inputs, int outputs) {
-    const int lanes = weight_gradient_block();
-    return std::size_t((outputs + lanes - 1) / lanes) * std::size_t(inputs) * 9 *
-           std::size_t(lanes);
+    return detail::partial_floats(inputs, outputs, weight_gradient_block());
 }
 
 void weight_gradient(float* partial, const BlockedImage& x, const BlockedImage& g, int row_begin,
