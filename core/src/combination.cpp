@@ -6,12 +6,13 @@
 // contiguous load per plane (HalfFrame pre-extends the buffers by the mirror rule). For one
 // vector of centre pixels the window is visited in passes, each with few live values so
 // that they stay in registers (AVX2 has 16): (1) every neighbour's weight w_i, and in
-// training its distance terms d_ij, into a scratch; (2) the weighted sums that give g;
-// training then, once the loss gradient G = dL/dg is known, (3) s_i = w_i G . (u_i - g),
-// u_i being the neighbour's corrected colour, and (4) the bandwidth gradient
+// training its distance terms d_ij, into a scratch; (2) the weighted sums that give g (and
+// in training each neighbour's corrected colour u_i, into the scratch); training then, once
+// the loss gradient G = dL/dg is known, over the scratch alone, (3) s_i = w_i G . (u_i - g)
+// and the bandwidth gradient
 //   dL/db_j = -(1/W) * sum_i d_ij s_i.
-// Targets with more than 16 vector registers run (3) and (4), and pairs of loops within (1)
-// and (2), as one loop each (kManyRegisters).
+// Targets with more than 16 vector registers run pairs of loops within (1) and (2) as one
+// loop each (kManyRegisters).
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "combination.cpp"
@@ -194,12 +195,18 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
     // training also the feature distances. Most passes read only the weights, which stay in
     // the L1 cache beside the planes that way. Only training reads the terms after pass 1,
     // which takes one window row at a time: the forward keeps one row of them.
+    // Training with weights also keeps each neighbour's corrected colour u_i (3 vectors) in
+    // a third array, which pass 2 forms from the planes it reads anyway, so that pass 3
+    // reads 3 aligned vectors instead of every plane again.
     constexpr int kTerms = kW ? 2 + (kT ? kWA + kWN + kV : 0) : 0;
+    constexpr bool kKeepU = kT && kW;
     const size_t neighbours = size_t(side) * side - 1;
     const size_t term_records = kT ? neighbours : size_t(side);
-    const auto scratch = hwy::AllocateAligned<float>((neighbours + term_records * kTerms) * lanes);
+    const auto scratch = hwy::AllocateAligned<float>(
+        (neighbours * (kKeepU ? 4 : 1) + term_records * kTerms) * lanes);
     float* const weights = scratch.get();
     float* const terms = weights + neighbours * lanes;
+    float* const corrected = terms + term_records * kTerms * lanes;
 
     for (int x0 = 0; x0 < job.count; x0 += lanes) {
         const int valid = std::min(lanes, job.count - x0);
@@ -386,39 +393,71 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
         V sz0 = zero, sz1 = zero, sz2 = zero, sa0 = zero, sa1 = zero, sa2 = zero;
         V sn0 = zero, sn1 = zero, sn2 = zero;
         auto weight = [&](const float* w) { return kW ? hn::Load(d, w) : one; };
-        auto colour_sums = [&](const auto& p, int k, V w) {
-            W = hn::Add(W, w);
-            sy0 = hn::MulAdd(w, hn::LoadU(d, p[kNoisyR] + k), sy0);
-            sy1 = hn::MulAdd(w, hn::LoadU(d, p[kNoisyG] + k), sy1);
-            sy2 = hn::MulAdd(w, hn::LoadU(d, p[kNoisyB] + k), sy2);
-            sz0 = hn::NegMulAdd(w, neg_diff(p[kDenoisedR], k, zc0), sz0);
-            sz1 = hn::NegMulAdd(w, neg_diff(p[kDenoisedG], k, zc1), sz1);
-            sz2 = hn::NegMulAdd(w, neg_diff(p[kDenoisedB], k, zc2), sz2);
+        // Neighbour i's corrected colour u_i, from its weight's place w.
+        auto corrected_of = [&](const float* w) { return corrected + (w - weights) * 3; };
+        auto load_u = [&](const float* w, V& u0, V& u1, V& u2) {
+            const float* u = corrected_of(w);
+            u0 = hn::Load(d, u), u1 = hn::Load(d, u + lanes), u2 = hn::Load(d, u + 2 * lanes);
         };
-        auto slope_sums = [&](const auto& p, int k, V w) {
+        auto store_u = [&](const float* w, V u0, V u1, V u2) {
+            float* u = corrected_of(w);
+            hn::Store(u0, d, u), hn::Store(u1, d, u + lanes), hn::Store(u2, d, u + 2 * lanes);
+        };
+        // Each adds its planes' terms to the sums and (kKeepU) to u_i = y_i - beta_z (z_i -
+        // z_c) - beta_a (a_i - a_c) - beta_n (n_i - n_c).
+        auto colour_sums = [&](const auto& p, int k, V w, V& u0, V& u1, V& u2) {
+            const V y0 = hn::LoadU(d, p[kNoisyR] + k), y1 = hn::LoadU(d, p[kNoisyG] + k),
+                    y2 = hn::LoadU(d, p[kNoisyB] + k);
+            const V dz0 = neg_diff(p[kDenoisedR], k, zc0), dz1 = neg_diff(p[kDenoisedG], k, zc1),
+                    dz2 = neg_diff(p[kDenoisedB], k, zc2);
+            W = hn::Add(W, w);
+            sy0 = hn::MulAdd(w, y0, sy0), sy1 = hn::MulAdd(w, y1, sy1);
+            sy2 = hn::MulAdd(w, y2, sy2);
+            sz0 = hn::NegMulAdd(w, dz0, sz0), sz1 = hn::NegMulAdd(w, dz1, sz1);
+            sz2 = hn::NegMulAdd(w, dz2, sz2);
+            if constexpr (kKeepU)
+                u0 = hn::MulAdd(bz0, dz0, y0), u1 = hn::MulAdd(bz1, dz1, y1),
+                u2 = hn::MulAdd(bz2, dz2, y2);
+        };
+        auto slope_sums = [&](const auto& p, int k, V w, V& u0, V& u1, V& u2) {
             if constexpr (kSA) {
-                sa0 = hn::NegMulAdd(w, neg_diff(p[kAlbedoR], k, ac0), sa0);
-                sa1 = hn::NegMulAdd(w, neg_diff(p[kAlbedoG], k, ac1), sa1);
-                sa2 = hn::NegMulAdd(w, neg_diff(p[kAlbedoB], k, ac2), sa2);
+                const V da0 = neg_diff(p[kAlbedoR], k, ac0), da1 = neg_diff(p[kAlbedoG], k, ac1),
+                        da2 = neg_diff(p[kAlbedoB], k, ac2);
+                sa0 = hn::NegMulAdd(w, da0, sa0), sa1 = hn::NegMulAdd(w, da1, sa1);
+                sa2 = hn::NegMulAdd(w, da2, sa2);
+                if constexpr (kKeepU)
+                    u0 = hn::MulAdd(ba0, da0, u0), u1 = hn::MulAdd(ba1, da1, u1),
+                    u2 = hn::MulAdd(ba2, da2, u2);
             }
             if constexpr (kSN) {
-                sn0 = hn::NegMulAdd(w, neg_diff(p[kNormalX], k, nc0), sn0);
-                sn1 = hn::NegMulAdd(w, neg_diff(p[kNormalY], k, nc1), sn1);
-                sn2 = hn::NegMulAdd(w, neg_diff(p[kNormalZ], k, nc2), sn2);
+                const V dn0 = neg_diff(p[kNormalX], k, nc0), dn1 = neg_diff(p[kNormalY], k, nc1),
+                        dn2 = neg_diff(p[kNormalZ], k, nc2);
+                sn0 = hn::NegMulAdd(w, dn0, sn0), sn1 = hn::NegMulAdd(w, dn1, sn1);
+                sn2 = hn::NegMulAdd(w, dn2, sn2);
+                if constexpr (kKeepU)
+                    u0 = hn::MulAdd(bn0, dn0, u0), u1 = hn::MulAdd(bn1, dn1, u1),
+                    u2 = hn::MulAdd(bn2, dn2, u2);
             }
         };
         if constexpr (kManyRegisters) {
-            for_each_neighbour([&](const auto& p, int k, const float* wp, const float*) {
+            for_each_neighbour([&](const auto& p, int k, const float* wp, float*) {
                 const V w = weight(wp);
-                colour_sums(p, k, w), slope_sums(p, k, w);
+                V u0 = zero, u1 = zero, u2 = zero;
+                colour_sums(p, k, w, u0, u1, u2), slope_sums(p, k, w, u0, u1, u2);
+                if constexpr (kKeepU) store_u(wp, u0, u1, u2);
             });
         } else {
-            for_each_neighbour([&](const auto& p, int k, const float* wp, const float*) {
-                colour_sums(p, k, weight(wp));
+            for_each_neighbour([&](const auto& p, int k, const float* wp, float*) {
+                V u0 = zero, u1 = zero, u2 = zero;
+                colour_sums(p, k, weight(wp), u0, u1, u2);
+                if constexpr (kKeepU) store_u(wp, u0, u1, u2);
             });
             if constexpr (kSA || kSN)
-                for_each_neighbour([&](const auto& p, int k, const float* wp, const float*) {
-                    slope_sums(p, k, weight(wp));
+                for_each_neighbour([&](const auto& p, int k, const float* wp, float*) {
+                    V u0 = zero, u1 = zero, u2 = zero;
+                    if constexpr (kKeepU) load_u(wp, u0, u1, u2);
+                    slope_sums(p, k, weight(wp), u0, u1, u2);
+                    if constexpr (kKeepU) store_u(wp, u0, u1, u2);
                 });
         }
 
@@ -494,71 +533,24 @@ HWY_NOINLINE double CombineRowT(const RowJob& job) {
                 slope(L.slope_normal + 2, G2, sn2, bn2);
             }
             if constexpr (kW) {
-                // s_i = w_i G . (u_i - g), u_i = y_i - beta_z (z_i - z_c) - beta_a (a_i - a_c)
-                // - beta_n (n_i - n_c), over w_i in the scratch (with 32 registers it goes into
-                // the sums below at once, not stored). The sum is a tree of four short chains,
-                // not one of twelve (its latency bounds the loop); the feature slopes' centre
-                // terms are constant over the window and go into the offset (albedo and
-                // normals are bounded: nothing cancels there, unlike the HDR colours, which
-                // keep their differences).
-                V offset = hn::MulAdd(G2, cg2, hn::MulAdd(G1, cg1, hn::Mul(G0, cg0)));
-                const V cz0 = hn::Mul(G0, bz0), cz1 = hn::Mul(G1, bz1), cz2 = hn::Mul(G2, bz2);
-                const V ca0 = hn::Mul(G0, ba0), ca1 = hn::Mul(G1, ba1), ca2 = hn::Mul(G2, ba2);
-                const V cn0 = hn::Mul(G0, bn0), cn1 = hn::Mul(G1, bn1), cn2 = hn::Mul(G2, bn2);
-                if constexpr (kSA)
-                    offset = hn::NegMulAdd(
-                        ca2, ac2, hn::NegMulAdd(ca1, ac1, hn::NegMulAdd(ca0, ac0, offset)));
-                if constexpr (kSN)
-                    offset = hn::NegMulAdd(
-                        cn2, nc2, hn::NegMulAdd(cn1, nc1, hn::NegMulAdd(cn0, nc0, offset)));
-                auto dot = [&](const float* p0, const float* p1, const float* p2, int k, V c0, V c1,
-                               V c2) {
-                    return hn::MulAdd(
-                        c2, hn::LoadU(d, p2 + k),
-                        hn::MulAdd(c1, hn::LoadU(d, p1 + k), hn::Mul(c0, hn::LoadU(d, p0 + k))));
-                };
-                auto s_of = [&](const auto& p, int k, const float* w) {
-                    const V qy =
-                        hn::Sub(dot(p[kNoisyR], p[kNoisyG], p[kNoisyB], k, G0, G1, G2), offset);
-                    // q = -sum_k cz_k (z_ik - z_ck) - (the feature slopes' dot products)
-                    V q = hn::MulAdd(cz2, neg_diff(p[kDenoisedB], k, zc2),
-                                     hn::MulAdd(cz1, neg_diff(p[kDenoisedG], k, zc1),
-                                                hn::Mul(cz0, neg_diff(p[kDenoisedR], k, zc0))));
-                    if constexpr (kSA || kSN) {
-                        V qf = zero;
-                        if constexpr (kSA && kSN)
-                            qf = hn::Add(
-                                dot(p[kAlbedoR], p[kAlbedoG], p[kAlbedoB], k, ca0, ca1, ca2),
-                                dot(p[kNormalX], p[kNormalY], p[kNormalZ], k, cn0, cn1, cn2));
-                        else if constexpr (kSA)
-                            qf = dot(p[kAlbedoR], p[kAlbedoG], p[kAlbedoB], k, ca0, ca1, ca2);
-                        else
-                            qf = dot(p[kNormalX], p[kNormalY], p[kNormalZ], k, cn0, cn1, cn2);
-                        q = hn::Sub(q, qf);
-                    }
-                    return hn::Mul(hn::Load(d, w), hn::Add(qy, q));
-                };
-                // sum_i d_ij s_i per term j.
+                // s_i = w_i G . (u_i - g), with u_i from pass 2, and at once sum_i d_ij s_i per
+                // term j. The dot product is a tree of two chains (its latency bounds the
+                // loop).
+                const V offset = hn::MulAdd(G2, cg2, hn::MulAdd(G1, cg1, hn::Mul(G0, cg0)));
                 V Sy = zero, Sz = zero, Sa = zero, Sn = zero, Sv = zero;
-                auto term_sums = [&](V si, const float* t) {
+                for_each_record([&](const float* w, const float* t) {
+                    V u0, u1, u2;
+                    load_u(w, u0, u1, u2);
+                    const V q =
+                        hn::Add(hn::MulAdd(G1, u1, hn::Mul(G0, u0)), hn::MulSub(G2, u2, offset));
+                    const V si = hn::Mul(hn::Load(d, w), q);
                     Sy = hn::MulAdd(si, hn::Load(d, t), Sy);
                     Sz = hn::MulAdd(si, hn::Load(d, t + lanes), Sz);
                     int next = 2;
                     if constexpr (kWA) Sa = hn::MulAdd(si, hn::Load(d, t + next++ * lanes), Sa);
                     if constexpr (kWN) Sn = hn::MulAdd(si, hn::Load(d, t + next++ * lanes), Sn);
                     if constexpr (kV) Sv = hn::MulAdd(si, hn::Load(d, t + next * lanes), Sv);
-                };
-                if constexpr (kManyRegisters) {
-                    for_each_neighbour([&](const auto& p, int k, float* w, float* t) {
-                        term_sums(s_of(p, k, w), t);
-                    });
-                } else {  // s_i over w_i in the scratch, then the sums
-                    for_each_neighbour([&](const auto& p, int k, float* w, float*) {
-                        hn::Store(s_of(p, k, w), d, w);
-                    });
-                    for_each_record(
-                        [&](const float* w, const float* t) { term_sums(hn::Load(d, w), t); });
-                }
+                });
                 // db/draw = -2 softplus sigmoid b^2
                 auto bandwidth = [&](int channel, V Sj, V b, V sp, V sg) {
                     const V db = hn::Neg(hn::Mul(winv, Sj));
@@ -741,9 +733,9 @@ double combination_flops_per_neighbour(const ParamLayout& l, bool train) {
         if (train) {
             const int terms =
                 2 + (l.band_albedo >= 0) + (l.band_normal >= 0) + (l.band_visibility >= 0);
-            // s_i = w_i G . (u_i - g): 16 for the colours, 6 per feature slope (its centre
-            // term folded into the offset); then s_i t_j
-            f += 16 + 6 * (slope_groups - 1) + 2 * terms;
+            // u_i in pass 2 (3 multiply-adds per slope group), s_i = w_i (G . u_i - G . g),
+            // then s_i t_j
+            f += 6 * slope_groups + 7 + 2 * terms;
         }
     }
     return f;
