@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "blocked_convolution.hpp"
 #include "combination.hpp"
 #include "parameter_network.hpp"
 #include "patch_grid.hpp"
@@ -147,6 +148,28 @@ void BM_WeightGradient(benchmark::State& state) {
                            benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_WeightGradient)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One image's 3×3 convolution pass of a 16 -> 16 layer, 128², with the bias and the ReLU
+// (the kernel is single-threaded).
+void BM_Convolve(benchmark::State& state) {
+    const int side = 128, channels = 16;
+    const size_t n = size_t(channels) * side * side;
+    std::vector<float> x(n), out(n), oihw(size_t(channels) * channels * 9), bias(channels, 0.1f);
+    SplitMix64 rng(5);
+    for (float& v : x) v = float(rng.uniform());
+    for (float& v : oihw) v = float(rng.uniform() - 0.5);
+    std::vector<float> kernel(convolution_kernel_floats(channels, channels));
+    pack_convolution_kernel(kernel.data(), oihw.data(), channels, channels);
+    for (auto _ : state) {
+        convolve(out.data(), {x.data(), channels, side, side}, kernel.data(), channels, bias.data(),
+                 true, 0, side);
+        benchmark::ClobberMemory();
+    }
+    state.counters["GFLOP/s"] =
+        benchmark::Counter(2.0 * side * side * channels * channels * 9 * 1e-9,
+                           benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_Convolve)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_NetworkInference(benchmark::State& state) {
     const int side = int(state.range(0));

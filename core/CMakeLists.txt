@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 add_library(sspc_core
     src/adam.cpp
+    src/blocked_convolution.cpp
     src/buffer_kind.cpp
     src/combination.cpp
     src/correct.cpp

@@ -17,6 +17,7 @@ endfunction()
 
 # The engine's unit tests (no file I/O).
 add_executable(sspc_core_tests
+    test_blocked_convolution.cpp
     test_combination.cpp
     test_correct.cpp
     test_error_estimate.cpp

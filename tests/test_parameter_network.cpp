@@ -209,8 +209,8 @@ TEST(ParameterNetwork, OutputsAwayFromTheBorderDoNotDependOnTheCrop) {
                 const float va = a[(size_t(c) * ch + y - ay) * cw + x - ax];
                 const float vb = b[(size_t(c) * ch + y - by) * cw + x - bx];
                 const bool deep = x >= bx + r && x < ax + cw - r && y >= by + r && y < ay + ch - r;
-                if (deep) {
-                    ASSERT_NEAR(va, vb, 1e-6f * (1.0f + std::abs(va)))
+                if (deep) {  // the same sums, rounded alike only where the tiles align
+                    ASSERT_NEAR(va, vb, 1e-5f * (1.0f + std::abs(va)))
                         << c << ": " << x << ", " << y;
                     ++compared;
                 } else {

@@ -2,41 +2,15 @@
 // The 3×3 weight gradient kernel against its definition written out in double.
 #include <gtest/gtest.h>
 
-#include <cmath>
-#include <random>
 #include <vector>
 
+#include "blocked_test_image.hpp"
 #include "weight_gradient.hpp"
 
 namespace sspc {
 namespace {
 
-// An image of random values in the kernel's blocked layout, and the same values plain.
-struct Image {
-    int channels, height, width;
-    std::vector<float> blocked;
-    std::vector<double> plain;  // [channel][y][x]
-    Image(int c, int h, int w, unsigned seed) : channels(c), height(h), width(w) {
-        const int block = weight_gradient_block();
-        const int blocks = (c + block - 1) / block;
-        blocked.assign(size_t(blocks) * block * h * w, 0.0f);  // padding channels stay 0
-        plain.assign(size_t(c) * h * w, 0.0);
-        std::mt19937 rng(seed);
-        std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-        for (int ch = 0; ch < c; ++ch)
-            for (int y = 0; y < h; ++y)
-                for (int x = 0; x < w; ++x) {
-                    const float v = u(rng);
-                    blocked[((size_t(ch / block) * h + y) * w + x) * block + ch % block] = v;
-                    plain[(size_t(ch) * h + y) * w + x] = v;
-                }
-    }
-    BlockedImage view() const { return {blocked.data(), channels, height, width}; }
-    double at(int c, int y, int x) const {
-        if (y < 0 || y >= height || x < 0 || x >= width) return 0.0;  // zero padding
-        return plain[(size_t(c) * height + y) * width + x];
-    }
-};
+using Image = testing::BlockedTestImage;
 
 // dW[o][i][ky][kx] = sum over pixels of G[o](y, x) X[i](y + ky - 1, x + kx - 1), OIHW.
 std::vector<double> written_out(const Image& x, const Image& g) {
@@ -56,8 +30,8 @@ std::vector<float> kernel(const Image& x, const Image& g, int pieces) {
     const size_t floats = weight_gradient_floats(x.channels, g.channels);
     std::vector<float> sum(floats, 0.0f), partial(floats);
     for (int p = 0; p < pieces; ++p) {
-        weight_gradient(partial.data(), x.view(), g.view(), p * g.height / pieces,
-                        (p + 1) * g.height / pieces);
+        weight_gradient(partial.data(), x.view(), g.view(), band_first_row(p, pieces, g.height),
+                        band_first_row(p + 1, pieces, g.height));
         for (size_t i = 0; i < floats; ++i) sum[i] += partial[i];
     }
     std::vector<float> oihw(size_t(g.channels) * x.channels * 9, 0.0f);
@@ -97,7 +71,7 @@ TEST(WeightGradient, MatchesTheSumWrittenOutForOddShapes) {
 // and below it.
 TEST(WeightGradient, BandsOfRowsSumToTheWholeImage) {
     expect_matches(16, 16, 13, 8, 4);
-    expect_matches(7, 5, 5, 6, 5);  // bands of one row
+    expect_matches(7, 5, 5, 6, 5);  // bands of a pair of rows, of one row, and empty ones
 }
 
 TEST(WeightGradient, AnEmptyBandGivesZeros) {

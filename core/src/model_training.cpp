@@ -236,9 +236,10 @@ int slab_rows(const Options& o, const ParameterNetwork& network, int width, int 
 
 // Runs the network over the frame, A and B as a batch of two, slab by slab of `slab` rows,
 // and calls use(rows, params_a, params_b) for each slab's rows (a Region of full width).
-// A slab's network input reaches `halo` rows (one per convolution) past it on either side,
-// so its own rows get exactly the values of a whole-frame pass. Checkpoints after every
-// layer. False: cancelled, or use() returned false.
+// A slab's network input starts on a multiple of the network's row_alignment() and reaches
+// `halo` rows (its bits_radius()) past it on either side, so its own rows get exactly the
+// values of a whole-frame pass. Checkpoints after every layer. False: cancelled, or use()
+// returned false.
 template <class Use>
 bool for_each_slab(ParameterNetwork& network, const Frame& frame, const std::vector<Plane>& planes,
                    int slab, int halo, StageTimer& timer, RunProgress& progress, Use&& use) {
@@ -246,7 +247,9 @@ bool for_each_slab(ParameterNetwork& network, const Frame& frame, const std::vec
     std::vector<float> input;
     for (int y = 0; y < height; y += slab) {
         const int end = std::min(height, y + slab);
-        const int first = std::max(0, y - halo), last = std::min(height, end + halo);
+        const int align = network.row_alignment();
+        const int first = std::max(0, y - halo) / align * align;
+        const int last = std::min(height, end + halo);
         const Region reach{0, first, width, last - first};
         const size_t in_size = size_t(network.padded_inputs()) * width * reach.height;
         input.assign(2 * in_size, 0.0f);
@@ -419,7 +422,7 @@ bool train_network(TrainedModel& result, const Frame& frame, const Options& opti
     // output (early stopping); without early stopping only the last epoch is scored.
     double best = std::numeric_limits<double>::infinity();
     int since_best = 0, best_epoch = 0;
-    const int halo = model.hidden_layers + 1;  // rows a pixel's parameters depend on, each side
+    const int halo = network.bits_radius();
     const int slab = slab_rows(options, network, width, height, halo);
     result.inference_slabs = (height + slab - 1) / slab;
     auto evaluate = [&](int epoch) {  // false: cancelled

@@ -1,14 +1,16 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The parameter network on oneDNN: forward, backward-data and backward-weights convolution
-// primitives (the weight gradient on weight_gradient.hpp's kernel where that is faster).
+// primitives, or our own kernels where they are faster (the data passes on
+// blocked_convolution.hpp's, the weight gradient on weight_gradient.hpp's).
 // Master weights live in plain OIHW (Glorot init and Adam work there); each primitive gets
-// them reordered into whatever blocked layout it chose.
+// them reordered into whatever blocked layout it chose, our kernel packed for it.
 #include "parameter_network.hpp"
 
 #include <omp.h>
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <map>
 #include <oneapi/dnnl/dnnl.hpp>
@@ -19,6 +21,7 @@
 #include <unordered_map>
 
 #include "adam.hpp"
+#include "blocked_convolution.hpp"
 #include "random.hpp"
 #include "thread_count_scope.hpp"
 #include "weight_gradient.hpp"
@@ -154,9 +157,10 @@ struct Layer {
 // T(W)[i][o][8 - k] = W[o][i][k]. oneDNN computes conv(., K) with either of two kernels: its
 // forward kernel with K, or its backward-data kernel with T(K) (the backward-data pass of
 // conv(., T(K)) is conv(., K)). Which is faster depends on the ISA, so each pass is planned
-// with either (benchmarks/RESULTS.md: "The network" for AVX2, "Fifth round" for AVX-512).
+// with either (benchmarks/RESULTS.md: "The network" for AVX2, "Fifth round" for AVX-512),
+// or, where oneDNN's kernels are its AVX2 ones, with ours (`own`: blocked_convolution.hpp).
 struct ConvPass {
-    enum class Kernel { forward, backward_data };
+    enum class Kernel { forward, backward_data, own };
     Kernel kernel = Kernel::forward;
     bool transposed = false;  // K = T(W)
     bool fused_bias = false;  // the primitive adds the bias (and applies the layer's ReLU)
@@ -164,8 +168,13 @@ struct ConvPass {
     memory weights;                         // K or T(K), as the primitive wants it
     memory::desc in_one, out_one;           // one image's input and output
     memory::desc scratchpad_one;
+    // own: K packed (pack_convolution_kernel), the bias padded to whole channel blocks, the
+    // channels of in and out, and whether the layer's ReLU follows.
+    std::vector<float> own_kernel, own_bias;
+    int inputs = 0, outputs = 0;
+    bool relu = false;
 
-    explicit operator bool() const { return bool(batch_wide); }
+    explicit operator bool() const { return kernel == Kernel::own || bool(batch_wide); }
     /// Whether the primitive's kernel is T(W) (else W).
     bool wants_transposed() const { return transposed != (kernel == Kernel::backward_data); }
     std::unordered_map<int, memory> args(const memory& in, const memory& out, const memory& bias,
@@ -238,8 +247,12 @@ struct ParameterNetwork::Impl {
     void plan_either(ConvPass& pass, ConvPass::Kernel first, const memory::desc& in,
                      const memory::desc& out, bool transposed, bool bias, bool relu,
                      dnnl::prop_kind kind, Plan& plan, size_t& scratchpad_bytes);
+    static void plan_own(ConvPass& pass, bool transposed, bool bias, bool relu, int inputs,
+                         int outputs);
     void run(const ConvPass& pass, const memory& in, const memory& out, const memory& bias,
              Plan& plan);
+    static void run_own(const ConvPass& pass, const memory& in, const memory& out,
+                        const Plan& plan);
     template <class Fn>
     void for_each_image(Plan& plan, const memory::desc& scratchpad, Fn&& fn);
     // Whether the plan's images share evenly among the threads: then each image runs on one
@@ -311,6 +324,8 @@ double ParameterNetwork::inference_bytes_per_pixel(int batch) const {
 }
 
 int ParameterNetwork::receptive_radius() const { return int(impl_->layers.size()); }
+int ParameterNetwork::bits_radius() const { return row_alignment() * receptive_radius(); }
+int ParameterNetwork::row_alignment() const { return kImageTileRows; }
 
 double ParameterNetwork::macs_per_pixel() const {
     double m = 0;
@@ -427,18 +442,21 @@ memory::desc ParameterNetwork::Impl::first_layer_source(int batch, int height, i
     return memory::desc(dims, dt::f32, tag::nchw);
 }
 
-// Whether a layer's weight gradient runs on ours (weight_gradient.hpp) rather than oneDNN's:
-// where oneDNN's is its AVX2 kernel, which ours beats (benchmarks/RESULTS.md, "The weight
-// gradient"; oneDNN's AVX-512 one was not measured against it), and the activations are
-// blocked by our vector width.
+// Whether a pass runs on our kernels (blocked_convolution.hpp, weight_gradient.hpp) rather
+// than oneDNN's: where oneDNN's kernel for it (`onednn_impl`) is its AVX2 one, which ours
+// beat (benchmarks/RESULTS.md, "The weight gradient" and "Winograd's convolution"; oneDNN's
+// AVX-512 ones were not measured against them), and the activations are blocked by our
+// vector width.
+static bool ours_fit(const char* onednn_impl, std::initializer_list<memory::desc> activations) {
+    const memory::dim block = image_block();
+    return std::string(onednn_impl) == "jit:avx2" &&
+           std::all_of(activations.begin(), activations.end(), [block](const memory::desc& desc) {
+               const memory::dims dims = desc.dims();
+               return channel_block(layout_tag(desc, dims), dims[1]) == block;
+           });
+}
 static bool own_weight_gradient_fits(const dnnl::convolution_backward_weights::primitive_desc& pd) {
-    const memory::dim block = weight_gradient_block();
-    auto blocked = [block](const memory::desc& desc) {
-        const memory::dims dims = desc.dims();
-        return channel_block(layout_tag(desc, dims), dims[1]) == block;
-    };
-    return std::string(pd.impl_info_str()) == "jit:avx2" && blocked(pd.src_desc()) &&
-           blocked(pd.diff_dst_desc());
+    return ours_fit(pd.impl_info_str(), {pd.src_desc(), pd.diff_dst_desc()});
 }
 
 // Which of oneDNN's two kernels runs our passes faster (see ConvPass): the forward one where
@@ -549,6 +567,17 @@ void ParameterNetwork::Impl::plan_either(ConvPass& pass, ConvPass::Kernel first,
                                  std::to_string(out.dims()[1]) + " channel layer");
 }
 
+// Plans `pass` on our kernel (ours_fit()): `inputs` -> `outputs` channels, with `bias` the
+// layer's bias and, with `relu`, its ReLU fused.
+void ParameterNetwork::Impl::plan_own(ConvPass& pass, bool transposed, bool bias, bool relu,
+                                      int inputs, int outputs) {
+    pass.kernel = ConvPass::Kernel::own, pass.transposed = transposed, pass.fused_bias = bias;
+    pass.relu = relu, pass.inputs = inputs, pass.outputs = outputs;
+    pass.own_kernel.resize(convolution_kernel_floats(inputs, outputs));
+    const size_t block = size_t(image_block());
+    if (bias) pass.own_bias.assign((size_t(outputs) + block - 1) / block * block, 0.0f);
+}
+
 // Calls fn(n, stream, scratchpad) for every image n of the plan's batch, the images shared
 // among the OpenMP threads and each run single-threaded, with the thread's own stream and
 // scratchpad (`scratchpad`: the descriptor of the primitive that fn runs).
@@ -579,6 +608,10 @@ void ParameterNetwork::Impl::for_each_image(Plan& plan, const memory::desc& scra
 void ParameterNetwork::Impl::run(const ConvPass& pass, const memory& in, const memory& out,
                                  const memory& bias, Plan& plan) {
     const int batch = plan.batch;
+    if (pass.kernel == ConvPass::Kernel::own) {
+        run_own(pass, in, out, plan);
+        return;
+    }
     if (!images_share_evenly(plan)) {
         pass.batch_wide.execute(stream, pass.args(in, out, bias, plan.scratchpad));
         stream.wait();
@@ -594,6 +627,33 @@ void ParameterNetwork::Impl::run(const ConvPass& pass, const memory& in, const m
             pass.args(memory(pass.in_one, engine, in_base + size_t(n) * in_bytes),
                       memory(pass.out_one, engine, out_base + size_t(n) * out_bytes), bias, pad));
     });
+}
+
+// Pieces of each image's rows that our kernels compute apart (run_own(), own_weight_gradient()):
+// a fixed number, so that the sums are the same for any thread count, and enough that a batch
+// not divisible by the thread count still shares evenly.
+constexpr int kRowPieces = 4;
+
+// Runs `pass` on our kernel over a batch, each piece of each image's rows (pairs of rows:
+// the kernel's tiles) by one thread. Each output is computed once, the same way whichever
+// thread computes it.
+void ParameterNetwork::Impl::run_own(const ConvPass& pass, const memory& in, const memory& out,
+                                     const Plan& plan) {
+    const int batch = plan.batch, height = plan.height, width = plan.width;
+    const size_t in_floats = in.get_desc().get_size() / sizeof(float) / size_t(batch);
+    const size_t out_floats = out.get_desc().get_size() / sizeof(float) / size_t(batch);
+    const float* in_base = static_cast<const float*>(in.get_data_handle());
+    float* out_base = static_cast<float*>(out.get_data_handle());
+    const int pieces = batch * kRowPieces;
+    const float* bias = pass.own_bias.empty() ? nullptr : pass.own_bias.data();
+#pragma omp parallel for schedule(static)
+    for (int piece = 0; piece < pieces; ++piece) {
+        const int n = piece / kRowPieces, k = piece % kRowPieces;
+        const BlockedImage x{in_base + size_t(n) * in_floats, pass.inputs, height, width};
+        convolve(out_base + size_t(n) * out_floats, x, pass.own_kernel.data(), pass.outputs, bias,
+                 pass.relu, band_first_row(k, kRowPieces, height),
+                 band_first_row(k + 1, kRowPieces, height));
+    }
 }
 
 Plan& ParameterNetwork::Impl::plan_for(int batch, int height, int width, bool training) {
@@ -653,15 +713,22 @@ Plan& ParameterNetwork::Impl::plan_for(int batch, int height, int width, bool tr
         s.dst = reuse ? plan.steps[l - 2].dst : memory(dst_desc, engine);
         s.dst_tag = layout_tag(dst_desc, dst_dims);
         const ConvPass::Kernel kernel = faster_kernel(s.fwd_pd);
-        plan_either(s.forward, kernel, s.src.get_desc(), dst_desc, false, true, hidden, kind, plan,
-                    scratchpad_bytes);
+        const bool own = ours_fit(s.fwd_pd.impl_info_str(), {s.src.get_desc(), dst_desc});
+        if (own)
+            plan_own(s.forward, false, true, hidden, layer.in, layer.out);
+        else
+            plan_either(s.forward, kernel, s.src.get_desc(), dst_desc, false, true, hidden, kind,
+                        plan, scratchpad_bytes);
 
         if (training) {
             s.diff_dst = memory(dst_desc, engine);
             if (l > 0) {
                 s.diff_src = plan.steps[l - 1].diff_dst;
-                plan_either(s.backward_data, kernel, dst_desc, s.diff_src.get_desc(), true, false,
-                            false, prop_kind::forward_training, plan, scratchpad_bytes);
+                if (own)
+                    plan_own(s.backward_data, true, false, false, layer.out, layer.in);
+                else
+                    plan_either(s.backward_data, kernel, dst_desc, s.diff_src.get_desc(), true,
+                                false, false, prop_kind::forward_training, plan, scratchpad_bytes);
             }
             // The weight gradient may want its source in another layout than the forward
             // (the first layer's plain NCHW input has only a reference implementation). Its
@@ -717,6 +784,17 @@ Plan& ParameterNetwork::Impl::plan_for(int batch, int height, int width, bool tr
     return plans.emplace(key, std::move(plan)).first->second;
 }
 
+// T(W)[i][o][8 - k] = W[o][i][k] of a layer's weights, OIHW.
+static std::vector<float> transpose(const Layer& layer) {
+    std::vector<float> t(layer.weights.size());
+    for (int o = 0; o < layer.out; ++o)
+        for (int i = 0; i < layer.in; ++i)
+            for (int k = 0; k < 9; ++k)
+                t[(size_t(i) * layer.out + o) * 9 + size_t(8 - k)] =
+                    layer.weights[(size_t(o) * layer.in + i) * 9 + size_t(k)];
+    return t;
+}
+
 void ParameterNetwork::Impl::upload_weights(Plan& plan) {
     if (plan.weights_version == version) return;
     for (size_t l = 0; l < layers.size(); ++l) {
@@ -727,13 +805,17 @@ void ParameterNetwork::Impl::upload_weights(Plan& plan) {
         memory transposed;
         for (ConvPass* pass : {&s.forward, &s.backward_data}) {
             if (!*pass) continue;
+            if (pass->kernel == ConvPass::Kernel::own) {
+                if (pass->transposed && t.empty()) t = transpose(layer);
+                pack_convolution_kernel(pass->own_kernel.data(),
+                                        pass->transposed ? t.data() : layer.weights.data(),
+                                        pass->inputs, pass->outputs);
+                if (!pass->own_bias.empty())
+                    std::copy(layer.bias.begin(), layer.bias.end(), pass->own_bias.begin());
+                continue;
+            }
             if (pass->wants_transposed() && t.empty()) {
-                t.resize(layer.weights.size());
-                for (int o = 0; o < layer.out; ++o)
-                    for (int i = 0; i < layer.in; ++i)
-                        for (int k = 0; k < 9; ++k)
-                            t[(size_t(i) * layer.out + o) * 9 + size_t(8 - k)] =
-                                layer.weights[(size_t(o) * layer.in + i) * 9 + size_t(k)];
+                t = transpose(layer);
                 transposed =
                     memory({{layer.in, layer.out, 3, 3}, dt::f32, tag::oihw}, engine, t.data());
             }
@@ -773,11 +855,6 @@ const float* ParameterNetwork::forward(const float* input, int batch, int height
     return static_cast<const float*>(plan.user_output.get_data_handle());
 }
 
-// Pieces of each image's rows that own_weight_gradient() computes apart: a fixed number, so
-// that the sum is the same for any thread count, and enough that a batch not divisible by
-// the thread count still shares evenly.
-constexpr int kRowPieces = 4;
-
 // Layer `s`'s weight gradient of this pass into plain_gradient (OIHW): each piece of each
 // image's rows by one thread, then the pieces summed in order.
 void ParameterNetwork::Impl::own_weight_gradient(const Plan::Step& s, const Layer& layer, int batch,
@@ -795,7 +872,8 @@ void ParameterNetwork::Impl::own_weight_gradient(const Plan::Step& s, const Laye
         const BlockedImage x{src_base + size_t(n) * src_floats, layer.in, height, width};
         const BlockedImage g{diff_base + size_t(n) * image_floats, layer.out, height, width};
         weight_gradient(piece_gradients.data() + size_t(piece) * floats, x, g,
-                        k * height / kRowPieces, (k + 1) * height / kRowPieces);
+                        band_first_row(k, kRowPieces, height),
+                        band_first_row(k + 1, kRowPieces, height));
     }
     std::fill(plain_gradient.begin(), plain_gradient.end(), 0.0f);
     add_to_oihw(plain_gradient.data(), sum_pieces(piece_gradients, pieces, floats), layer.in,

@@ -55,6 +55,15 @@ class ParameterNetwork {
     /// How far an output pixel sees: one pixel per 3×3 layer. An output at least this far
     /// inside an image depends on no zero padding.
     int receptive_radius() const;
+    /// How far the bits of an output pixel reach: row_alignment() pixels per layer, as our
+    /// convolution (blocked_convolution.hpp) computes each tile of that many rows and columns
+    /// of outputs from the inputs around it, whose roundings mix them all. A pass over a band
+    /// of an image's rows that starts on a multiple of row_alignment() gives the rows at least
+    /// this far inside the band (or at the image's top and bottom) the bits of the whole
+    /// image's pass.
+    int bits_radius() const;
+    /// The rows of the tiles of bits_radius() (kImageTileRows).
+    int row_alignment() const;
     /// Multiply-adds per pixel of one forward pass, padding excluded (for FLOP counts).
     double macs_per_pixel() const;
 

@@ -24,9 +24,11 @@ struct PatchRun {
 /// For the patches of one training step, in the order it visits them: which pixels each
 /// must compute and which it may take from an earlier one. The network's output at a pixel
 /// lying `margin` (its receptive radius) or more inside two patches is the same in both
-/// (no zero padding reaches it), and so is the combination's result there (its window and
-/// target read the frame at image coordinates); such a pixel is taken from the first patch
-/// that has it that far inside. Each patch's runs cover it row by row, left to right.
+/// (no zero padding reaches it; bit for bit only past ParameterNetwork::bits_radius(), as
+/// the roundings differ nearer the border), and so is the combination's result there (its
+/// window and target read the frame at image coordinates); such a pixel is taken from the
+/// first patch that has it that far inside. Each patch's runs cover it row by row, left to
+/// right.
 std::vector<std::vector<PatchRun>> shared_interiors(const std::vector<Region>& patches, int margin);
 
 /// The smallest rectangle containing every patch and the image, grown by `margin` pixels.

@@ -6,27 +6,19 @@
 
 #include <cstddef>
 
+#include "blocked_image.hpp"
+
 namespace sspc {
-
-/// One image's activations in channel blocks: `channels` channels of height×width pixels,
-/// stored nChw<block>c (block after block; in each, pixel after pixel, `block` channels).
-struct BlockedImage {
-    const float* data = nullptr;
-    int channels = 0, height = 0, width = 0;
-};
-
-/// The channel block weight_gradient() wants its images in: the SIMD width of this CPU's
-/// Highway target, in floats (8 for AVX2, 16 for AVX-512).
-int weight_gradient_block();
 
 /// Floats of the partial gradient weight_gradient() writes for these channel counts.
 std::size_t weight_gradient_floats(int inputs, int outputs);
 
-/// Rows [row_begin, row_end) of output pixels' share of the weight gradient,
+/// Rows [row_begin, row_end) of output pixels' share of the weight gradient (row_begin even,
+/// row_end even or the height, as band_first_row()'s are),
 /// dW[o][i][ky][kx] = sum over those pixels of G[o](y, x) X[i](y + ky - 1, x + kx - 1)
 /// (X zero outside the image), written (not added) to `partial` in the kernel's own layout
 /// (weight_gradient_floats() floats); add_to_oihw() turns a sum of partials into OIHW. X
-/// and G must be blocked by weight_gradient_block(), of the same height and width.
+/// and G must be of the same height and width.
 /// Single-threaded; the sum over pixels is in a fixed order, so the bits depend only on
 /// the inputs and the rows.
 void weight_gradient(float* partial, const BlockedImage& x, const BlockedImage& g, int row_begin,
