@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The weight gradient of a 3×3 convolution (stride 1, zero padding 1) over one image, for
-// the parameter network's training where it beats oneDNN's (benchmarks/RESULTS.md, "The
-// weight gradient").
+// The weight gradient of a 3×3 convolution (stride 1, zero padding 1) over one image, by
+// Winograd's F(2×2, 3×3), for the parameter network's training where it beats oneDNN's
+// (benchmarks/RESULTS.md, "The weight gradient" and "Winograd's convolution").
 #pragma once
 
 #include <cstddef>
