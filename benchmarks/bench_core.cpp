@@ -96,7 +96,9 @@ BENCHMARK(BM_Combination)
 
 // ---- network -----------------------------------------------------------------------------
 
-// One Adam step's network work: forward, backward, update, on 2 * batch patches.
+// One Adam step's network work: forward, backward, update, on 2 * batch patches. GFLOP/s
+// count the direct convolutions' multiply-adds (an effective rate where our Winograd
+// kernels run, blocked_convolution.hpp).
 void BM_NetworkTrainingStep(benchmark::State& state) {
     const int layers = int(state.range(0)), width = int(state.range(1)),
               batch = int(state.range(2));
@@ -129,7 +131,8 @@ BENCHMARK(BM_NetworkTrainingStep)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-// One image's weight gradient of a 16 -> 16 layer, 128² (the kernel is single-threaded).
+// One image's weight gradient of a 16 -> 16 layer, 128² (the kernel is single-threaded;
+// GFLOP/s as BM_Convolve's, the direct sum's).
 void BM_WeightGradient(benchmark::State& state) {
     const int side = 128, channels = 16;
     const size_t n = size_t(channels) * side * side;
@@ -150,7 +153,8 @@ void BM_WeightGradient(benchmark::State& state) {
 BENCHMARK(BM_WeightGradient)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // One image's 3×3 convolution pass of a 16 -> 16 layer, 128², with the bias and the ReLU
-// (the kernel is single-threaded).
+// (the kernel is single-threaded). GFLOP/s count the direct convolution's multiply-adds:
+// Winograd's algorithm does fewer, so this is an effective rate.
 void BM_Convolve(benchmark::State& state) {
     const int side = 128, channels = 16;
     const size_t n = size_t(channels) * side * side;

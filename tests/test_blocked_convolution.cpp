@@ -40,8 +40,8 @@ struct Layer {
     }
 };
 
-// The kernel over `bands` bands of rows (band_first_row()) against
-// the sum written out, every channel of the output, its padding channels included.
+// The kernel over `bands` bands of rows (band_first_row()) against the sum written out,
+// every channel of the output, its padding channels included.
 void expect_matches(int inputs, int outputs, int height, int width, bool relu, int bands = 1) {
     const Image x(inputs, height, width, 1);
     const Layer layer(inputs, outputs, 2);
