@@ -107,7 +107,7 @@ void BM_NetworkTrainingStep(benchmark::State& state) {
     const int n = 2 * batch;
     std::vector<float> input(size_t(n) * net.padded_inputs() * patch * patch, 0.5f);
     std::vector<float> grad(size_t(n) * outputs * patch * patch, 1e-4f);
-    const int per_pass = 4;  // as the engine does (correct.cpp, kImagesPerNetworkPass)
+    const int per_pass = 2;  // as the engine does (model_training.cpp, kImagesPerNetworkPass)
     for (auto _ : state) {
         for (int first = 0; first < n; first += per_pass) {
             const int count = std::min(per_pass, n - first);
@@ -153,27 +153,36 @@ void BM_WeightGradient(benchmark::State& state) {
 BENCHMARK(BM_WeightGradient)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // One image's 3×3 convolution pass of a 16 -> 16 layer, 128², with the bias and the ReLU
-// (the kernel is single-threaded). GFLOP/s count the direct convolution's multiply-adds:
-// Winograd's algorithm does fewer, so this is an effective rate.
+// (a forward pass), or through a gate (a backward-data pass); the kernel is single-threaded.
+// GFLOP/s count the direct convolution's multiply-adds: Winograd's algorithm does fewer, so
+// this is an effective rate.
 void BM_Convolve(benchmark::State& state) {
     const int side = 128, channels = 16;
+    const bool gated = state.range(0) != 0;
     const size_t n = size_t(channels) * side * side;
-    std::vector<float> x(n), out(n), oihw(size_t(channels) * channels * 9), bias(channels, 0.1f);
+    std::vector<float> x(n), out(n), gate(n), oihw(size_t(channels) * channels * 9),
+        bias(channels, 0.1f);
     SplitMix64 rng(5);
     for (float& v : x) v = float(rng.uniform());
+    for (float& v : gate) v = float(rng.uniform() - 0.5);
     for (float& v : oihw) v = float(rng.uniform() - 0.5);
     std::vector<float> kernel(convolution_kernel_floats(channels, channels));
     pack_convolution_kernel(kernel.data(), oihw.data(), channels, channels);
     for (auto _ : state) {
-        convolve(out.data(), {x.data(), channels, side, side}, kernel.data(), channels, bias.data(),
-                 true, 0, side);
+        convolve(out.data(), {x.data(), channels, side, side}, kernel.data(), channels,
+                 gated ? nullptr : bias.data(), !gated, gated ? gate.data() : nullptr, 0, side);
         benchmark::ClobberMemory();
     }
     state.counters["GFLOP/s"] =
         benchmark::Counter(2.0 * side * side * channels * channels * 9 * 1e-9,
                            benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_Convolve)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Convolve)
+    ->ArgName("gate")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_NetworkInference(benchmark::State& state) {
     const int side = int(state.range(0));

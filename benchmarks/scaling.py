@@ -157,7 +157,7 @@ def analytic_bytes(width, height, opts, planes, net_inputs, net_outputs, slabs=1
     L, wid, p = opts["hidden_layers"], opts["hidden_width"], opts["patch_size"]
     layer_channels = sum(pad(wid) for _ in range(L)) + pad(net_outputs)
     dw, dh = patch_domain(width, height, p, opts["patch_stride"], opts["window"] // 2)
-    n = min(4, 2 * opts["batch_size"])  # kImagesPerNetworkPass
+    n = min(2, 2 * opts["batch_size"])  # kImagesPerNetworkPass (core/src/model_training.cpp)
     return {
         # HalfFrame A and B: every present plane over the mirrored domain, rows + 64 floats
         "half frames": 2 * planes * (dw + 64) * dh * f,

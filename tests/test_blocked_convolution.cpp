@@ -41,9 +41,11 @@ struct Layer {
 };
 
 // The kernel over `bands` bands of rows (band_first_row()) against the sum written out,
-// every channel of the output, its padding channels included.
-void expect_matches(int inputs, int outputs, int height, int width, bool relu, int bands = 1) {
-    const Image x(inputs, height, width, 1);
+// every channel of the output, its padding channels included; with `gated`, through a gate
+// of random values (half of them not > 0).
+void expect_matches(int inputs, int outputs, int height, int width, bool relu, int bands = 1,
+                    bool gated = false) {
+    const Image x(inputs, height, width, 1), gate(outputs, height, width, 3);
     const Layer layer(inputs, outputs, 2);
     const int block = image_block(), blocks = (outputs + block - 1) / block;
     std::vector<float> kernel(convolution_kernel_floats(inputs, outputs), -1.0f);
@@ -53,7 +55,8 @@ void expect_matches(int inputs, int outputs, int height, int width, bool relu, i
     std::vector<float> out(size_t(blocks) * block * height * width, -7.0f);
     for (int b = 0; b < bands; ++b)
         convolve(out.data(), x.view(), kernel.data(), outputs, bias.data(), relu,
-                 band_first_row(b, bands, height), band_first_row(b + 1, bands, height));
+                 gated ? gate.blocked.data() : nullptr, band_first_row(b, bands, height),
+                 band_first_row(b + 1, bands, height));
     for (int o = 0; o < blocks * block; ++o)
         for (int y = 0; y < height; ++y)
             for (int px = 0; px < width; ++px) {
@@ -62,12 +65,13 @@ void expect_matches(int inputs, int outputs, int height, int width, bool relu, i
                 double magnitude = 0.0, want = 0.0;
                 if (o < outputs) want = layer.written_out(x, o, y, px, magnitude);
                 if (relu) want = std::max(want, 0.0);
+                if (gated && !(o < outputs && gate.at(o, y, px) > 0.0)) want = 0.0;
                 // The transforms (coefficients up to 8 and down to 1/24) add roundings of
                 // about 1e-6 of the terms' size.
                 ASSERT_NEAR(got, want, 4e-6 * (1.0 + magnitude))
                     << "output " << o << " at (" << px << ", " << y << ") of " << inputs << " -> "
                     << outputs << " on " << width << "x" << height << (relu ? " with" : " without")
-                    << " the ReLU, " << bands << " bands";
+                    << " the ReLU, " << bands << " bands" << (gated ? ", gated" : "");
             }
 }
 
@@ -88,6 +92,14 @@ TEST(BlockedConvolution, MatchesTheSumWrittenOutForOddShapes) {
     expect_matches(2, 40, 1, 7, false);
     expect_matches(3, 9, 8, 1, true);
     expect_matches(1, 1, 1, 1, false);
+}
+
+// The backward pass through the ReLU of the layer below: the last layer's and a hidden
+// one's, and with part tiles.
+TEST(BlockedConvolution, TheGateZeroesWhereItIsNotPositive) {
+    expect_matches(15, 16, 10, 14, false, 1, true);
+    expect_matches(16, 16, 12, 9, false, 3, true);
+    expect_matches(5, 13, 7, 9, false, 1, true);
 }
 
 TEST(BlockedConvolution, BandsOfRowsGiveTheWholeImage) {

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The 3×3 weight gradient kernel against its definition written out in double.
+// The 3×3 weight and bias gradient kernel against its definition written out in double.
 #include <gtest/gtest.h>
 
 #include <vector>
@@ -12,20 +12,27 @@ namespace {
 
 using Image = testing::BlockedTestImage;
 
-// dW[o][i][ky][kx] = sum over pixels of G[o](y, x) X[i](y + ky - 1, x + kx - 1), OIHW.
+// dW[o][i][ky][kx] = sum over pixels of G[o](y, x) X[i](y + ky - 1, x + kx - 1), OIHW, then
+// db[o] = sum over pixels of G[o](y, x).
 std::vector<double> written_out(const Image& x, const Image& g) {
     std::vector<double> dw(size_t(g.channels) * x.channels * 9, 0.0);
+    for (int o = 0; o < g.channels; ++o) {
+        double db = 0.0;
+        for (int y = 0; y < g.height; ++y)
+            for (int px = 0; px < g.width; ++px) db += g.at(o, y, px);
+        dw.push_back(db);
+    }
     for (int o = 0; o < g.channels; ++o)
         for (int i = 0; i < x.channels; ++i)
             for (int k = 0; k < 9; ++k)
                 for (int y = 0; y < g.height; ++y)
                     for (int px = 0; px < g.width; ++px)
-                        dw[(size_t(o) * x.channels + i) * 9 + k] +=
+                        dw[(size_t(o) * x.channels + i) * 9 + size_t(k)] +=
                             g.at(o, y, px) * x.at(i, y + k / 3 - 1, px + k % 3 - 1);
     return dw;
 }
 
-// The kernel over `pieces` bands of rows, their partials summed, then in OIHW.
+// The kernel over `pieces` bands of rows, their partials summed, then in OIHW and the bias.
 std::vector<float> kernel(const Image& x, const Image& g, int pieces) {
     const size_t floats = weight_gradient_floats(x.channels, g.channels);
     std::vector<float> sum(floats, 0.0f), partial(floats);
@@ -34,8 +41,10 @@ std::vector<float> kernel(const Image& x, const Image& g, int pieces) {
                         band_first_row(p + 1, pieces, g.height));
         for (size_t i = 0; i < floats; ++i) sum[i] += partial[i];
     }
-    std::vector<float> oihw(size_t(g.channels) * x.channels * 9, 0.0f);
+    const size_t weights = size_t(g.channels) * x.channels * 9;
+    std::vector<float> oihw(weights + size_t(g.channels), 0.0f);
     add_to_oihw(oihw.data(), sum.data(), x.channels, g.channels);
+    add_to_bias(oihw.data() + weights, sum.data(), x.channels, g.channels);
     return oihw;
 }
 
@@ -48,8 +57,8 @@ void expect_matches(int inputs, int outputs, int height, int width, int pieces) 
     const double tolerance = 1e-6 * height * width;
     for (size_t k = 0; k < want.size(); ++k)
         ASSERT_NEAR(got[k], want[k], tolerance)
-            << "weight " << k << " (OIHW) of " << outputs << "x" << inputs << " on " << width << "x"
-            << height << ", " << pieces << " pieces";
+            << "gradient " << k << " (OIHW, then the bias) of " << outputs << "x" << inputs
+            << " on " << width << "x" << height << ", " << pieces << " pieces";
 }
 
 TEST(WeightGradient, MatchesTheSumWrittenOutForThePapersLayers) {
@@ -75,9 +84,9 @@ TEST(WeightGradient, BandsOfRowsSumToTheWholeImage) {
 }
 
 TEST(WeightGradient, AnEmptyBandGivesZeros) {
-    const Image x(4, 3, 3, 1), g(4, 3, 3, 2);
+    const Image x(4, 9, 3, 1), g(4, 9, 3, 2);
     std::vector<float> partial(weight_gradient_floats(4, 4), 1.0f);
-    weight_gradient(partial.data(), x.view(), g.view(), 2, 2);
+    weight_gradient(partial.data(), x.view(), g.view(), kImageTileRows, kImageTileRows);
     for (float v : partial) ASSERT_EQ(v, 0.0f);
 }
 

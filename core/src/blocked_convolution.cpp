@@ -1,19 +1,14 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The 3×3 convolution pass over a blocked image by Winograd's F(4×4, 3×3) (Lavin and Gray,
-// "Fast Algorithms for Convolutional Neural Networks", 2016), written once with Highway and
-// dispatched per target.
-//
-// Each 4×4 tile of outputs of the correlation with a 3×3 kernel g is
-//   Y = A' [(G g G') ⊙ (B' d B)] A
-// over the 6×6 inputs d around it, with the matrices of kBt, kG and kAt below: 36 products
-// per input and output channel where the direct sum takes 144, for adds in the transforms.
+// The 3×3 convolution pass over a blocked image by Winograd's F(4×4, 3×3) (winograd-inl.h),
+// written once with Highway and dispatched per target: 36 products per tile of 4×4 outputs,
+// input and output channel, where the direct sum takes 144, for adds in the transforms.
 // A group of up to 6 tiles of one tile row goes through three steps: (1) its inputs'
 // transforms B' d B, a vector of channels at a time; (2) for each of the 36 positions, the
 // products summed over the input channels, the lanes being output channels (as in
 // weight_gradient.cpp): each transformed input broadcast against a vector of the transformed
 // kernel, 12 sums in registers (two output blocks × 6 tiles), 2 vector loads and 6
-// broadcasts per 12 FMAs; (3) the output transform, the bias and the ReLU. Each output is
-// computed in the same order whatever the thread count.
+// broadcasts per 12 FMAs; (3) the output transform, the bias and the ReLU, or the gate. Each
+// output is computed in the same order whatever the thread count.
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "blocked_convolution.cpp"
@@ -27,15 +22,14 @@
 #include <cstddef>
 
 #include "blocked_convolution.hpp"
+#include "winograd-inl.h"
 
 #ifndef SSPC_BLOCKED_CONVOLUTION_SHARED_
 #define SSPC_BLOCKED_CONVOLUTION_SHARED_
 namespace sspc::detail {
-constexpr int kTile = 4;                   // outputs of a tile, each way (kImageTileRows)
-constexpr int kSpan = kTile + 2;           // its inputs, each way
-constexpr int kPositions = kSpan * kSpan;  // of a transformed tile, row by row
-constexpr int kGroupTiles = 6;             // tiles of one group (step 2's sums: 2 blocks × 6)
-static_assert(kTile == kImageTileRows);
+using winograd::kPositions;
+constexpr int kGroupTiles = 6;  // tiles of one group (step 2's sums: 2 blocks × 6)
+static_assert(winograd::kTile == kImageTileRows);
 // Floats of a packed kernel: a vector per position, output block and input channel.
 inline std::size_t packed_floats(int inputs, int outputs, int lanes) {
     return std::size_t(kPositions) * std::size_t((outputs + lanes - 1) / lanes) *
@@ -51,65 +45,14 @@ namespace hn = hwy::HWY_NAMESPACE;
 using D = hn::ScalableTag<float>;
 using V = hn::Vec<D>;
 using detail::kGroupTiles;
-using detail::kPositions;
-using detail::kSpan;
-using detail::kTile;
+using sspc::winograd::kPositions;
+using sspc::winograd::kSpan;
+using sspc::winograd::kTile;
+using winograd::OutputLine;
+using winograd::PrefetchRows;
+using winograd::TransformInput;
 
 int Lanes() { return int(hn::Lanes(D())); }
-
-// r = B' d for one line of 6 values,
-//   B' = [4 0 -5 0 1 0; 0 -4 -4 1 1 0; 0 4 -4 -1 1 0; 0 -2 -1 2 1 0; 0 2 -1 -2 1 0;
-//         0 4 0 -5 0 1].
-HWY_INLINE void InputLine(D d, const V (&x)[kSpan], V (&r)[kSpan]) {
-    const V four = hn::Set(d, 4.0f), five = hn::Set(d, 5.0f), two = hn::Set(d, 2.0f);
-    const V a = hn::Add(x[1], x[2]), b = hn::Add(x[3], x[4]);  // rows 1, 2
-    const V c = hn::Sub(x[1], x[2]), e = hn::Sub(x[4], x[3]);
-    const V f = hn::Sub(x[4], x[2]), g = hn::Sub(x[1], x[3]);  // rows 3, 4
-    r[0] = hn::MulAdd(four, x[0], hn::NegMulAdd(five, x[2], x[4]));
-    r[1] = hn::NegMulAdd(four, a, b);
-    r[2] = hn::MulAdd(four, c, e);
-    r[3] = hn::NegMulAdd(two, g, f);
-    r[4] = hn::MulAdd(two, g, f);
-    r[5] = hn::MulAdd(four, x[1], hn::NegMulAdd(five, x[3], x[5]));
-}
-
-// y = A' m for one line of 6 values, A' = [1 1 1 1 1 0; 0 1 -1 2 -2 0; 0 1 1 4 4 0;
-// 0 1 -1 8 -8 1].
-HWY_INLINE void OutputLine(D d, const V (&m)[kSpan], V (&y)[kTile]) {
-    const V a = hn::Add(m[1], m[2]), b = hn::Add(m[3], m[4]);
-    const V c = hn::Sub(m[1], m[2]), e = hn::Sub(m[3], m[4]);
-    y[0] = hn::Add(hn::Add(m[0], a), b);
-    y[1] = hn::MulAdd(hn::Set(d, 2.0f), e, c);
-    y[2] = hn::MulAdd(hn::Set(d, 4.0f), b, a);
-    y[3] = hn::Add(hn::MulAdd(hn::Set(d, 8.0f), e, c), m[5]);
-}
-
-// One tile's inputs d, the 6×6 pixels from (y0, x0) of the w × h channel block at `block`
-// (with kEdge, those outside the image are 0), transformed to B' d B, position p's vector
-// at up[p * p_stride]; `rows` is a scratch of kPositions vectors.
-template <bool kEdge>
-HWY_INLINE void TransformInput(D d, float* up, std::ptrdiff_t p_stride, const float* block, int y0,
-                               int x0, int w, int h, float* rows) {
-    const int lanes = int(hn::Lanes(d));
-    for (int r = 0; r < kSpan; ++r) {  // d B: each row's columns combined
-        V x[kSpan], e[kSpan];
-        for (int c = 0; c < kSpan; ++c) {
-            const int yy = y0 + r, xx = x0 + c;
-            if (kEdge && (yy < 0 || yy >= h || xx < 0 || xx >= w))
-                x[c] = hn::Zero(d);
-            else
-                x[c] = hn::LoadU(d, block + (std::ptrdiff_t(yy) * w + xx) * lanes);
-        }
-        InputLine(d, x, e);
-        for (int c = 0; c < kSpan; ++c) hn::Store(e[c], d, rows + (r * kSpan + c) * lanes);
-    }
-    for (int c = 0; c < kSpan; ++c) {  // then each column's rows
-        V x[kSpan], e[kSpan];
-        for (int r = 0; r < kSpan; ++r) x[r] = hn::Load(d, rows + (r * kSpan + c) * lanes);
-        InputLine(d, x, e);
-        for (int r = 0; r < kSpan; ++r) hn::StoreU(e[r], d, up + (r * kSpan + c) * p_stride);
-    }
-}
 
 // Step 2 for tiles t0 .. t0 + kTiles - 1 of the group and output blocks ob .. ob + kBlocks -
 // 1: m[p][t][block] = sum over input channels i of u[p][t][i] k[p][block][i].
@@ -168,9 +111,46 @@ struct Scratch {
     float* rows;
 };
 
+// Step (3) for the group's `tiles` tiles: Y = A' m A, then out = finish(Y, b, at) for output
+// block b at offset `at` of its plane (a compile-time choice, so that each pass's loop
+// holds only what it needs).
+template <class Finish>
+HWY_INLINE void OutputTiles(float* out, const Scratch& s, int blocks, int w, int h,
+                            std::ptrdiff_t plane, int ty, int tx0, int tiles,
+                            const Finish& finish) {
+    const D d;
+    const int lanes = int(hn::Lanes(d));
+    for (int t = 0; t < tiles; ++t) {
+        const int oy = kTile * ty, ox = kTile * (tx0 + t);
+        for (int b = 0; b < blocks; ++b) {
+            const float* mp = s.m + (std::ptrdiff_t(t) * blocks + b) * lanes;
+            const std::ptrdiff_t m_stride = std::ptrdiff_t(kGroupTiles) * blocks * lanes;
+            for (int c = 0; c < kSpan; ++c) {  // A' m: each column's rows combined
+                V col[kSpan], y[kTile];
+                for (int r = 0; r < kSpan; ++r)
+                    col[r] = hn::LoadU(d, mp + (r * kSpan + c) * m_stride);
+                OutputLine(d, col, y);
+                for (int a = 0; a < kTile; ++a)
+                    hn::Store(y[a], d, s.rows + (a * kSpan + c) * lanes);
+            }
+            float* o = out + b * plane;
+            for (int a = 0; a < kTile && oy + a < h; ++a) {  // then each row's columns
+                V row[kSpan], y[kTile];
+                for (int c = 0; c < kSpan; ++c)
+                    row[c] = hn::Load(d, s.rows + (a * kSpan + c) * lanes);
+                OutputLine(d, row, y);
+                for (int c = 0; c < kTile && ox + c < w; ++c) {
+                    const std::ptrdiff_t at = (std::ptrdiff_t(oy + a) * w + ox + c) * lanes;
+                    hn::StoreU(finish(y[c], b, at), d, o + at);
+                }
+            }
+        }
+    }
+}
+
 // The tiles tx0 .. tx0 + tiles - 1 of tile row ty.
 void Group(float* out, const BlockedImage& x, const float* kernel, int outputs, const float* bias,
-           bool relu, int ty, int tx0, int tiles, const Scratch& s) {
+           bool relu, const float* gate, int ty, int tx0, int tiles, const Scratch& s) {
     const D d;
     const int lanes = int(hn::Lanes(d)), w = x.width, h = x.height;
     const int in_blocks = (x.channels + lanes - 1) / lanes;
@@ -193,44 +173,42 @@ void Group(float* out, const BlockedImage& x, const float* kernel, int outputs, 
                 TransformInput<true>(d, up, p_stride, block, y0, x0, w, h, s.rows);
         }
     }
+    // The next group's inputs (and gate), on their way from memory while (2) multiplies: the
+    // rest of this tile row, or the next one's first group.
+    int next_x = kTile * (tx0 + tiles), next_y = kTile * ty;
+    if (next_x >= w) next_x = 0, next_y += kTile;
+    const int next_columns = kTile * kGroupTiles;
+    for (int ib = 0; ib < in_blocks; ++ib)
+        PrefetchRows(x.data + ib * plane, w, h, next_y - 1, next_y - 1 + kSpan, next_x - 1,
+                     next_x + next_columns + 1);
+    if (gate)
+        for (int b = 0; b < blocks; ++b)
+            PrefetchRows(gate + b * plane, w, h, next_y, next_y + kTile, next_x,
+                         next_x + next_columns);
     // (2)
     int ob = 0;
     for (; ob + 2 <= blocks; ob += 2)
         GroupProducts<2>(s.m, s.u, kernel, x.channels, blocks, u_stride, ob, tiles);
     if (ob < blocks) GroupProducts<1>(s.m, s.u, kernel, x.channels, blocks, u_stride, ob, tiles);
-    // (3) Y = A' m A, then the bias and the ReLU.
-    for (int t = 0; t < tiles; ++t) {
-        const int oy = kTile * ty, ox = kTile * (tx0 + t);
-        for (int b = 0; b < blocks; ++b) {
-            const float* mp = s.m + (std::ptrdiff_t(t) * blocks + b) * lanes;
-            const std::ptrdiff_t m_stride = std::ptrdiff_t(kGroupTiles) * blocks * lanes;
-            for (int c = 0; c < kSpan; ++c) {  // A' m: each column's rows combined
-                V col[kSpan], y[kTile];
-                for (int r = 0; r < kSpan; ++r)
-                    col[r] = hn::LoadU(d, mp + (r * kSpan + c) * m_stride);
-                OutputLine(d, col, y);
-                for (int a = 0; a < kTile; ++a)
-                    hn::Store(y[a], d, s.rows + (a * kSpan + c) * lanes);
-            }
-            const V bv = bias ? hn::LoadU(d, bias + b * lanes) : zero;
-            float* o = out + b * plane;
-            for (int a = 0; a < kTile && oy + a < h; ++a) {  // then each row's columns
-                V row[kSpan], y[kTile];
-                for (int c = 0; c < kSpan; ++c)
-                    row[c] = hn::Load(d, s.rows + (a * kSpan + c) * lanes);
-                OutputLine(d, row, y);
-                for (int c = 0; c < kTile && ox + c < w; ++c) {
-                    V v = hn::Add(y[c], bv);
-                    if (relu) v = hn::Max(v, zero);
-                    hn::StoreU(v, d, o + (std::ptrdiff_t(oy + a) * w + ox + c) * lanes);
-                }
-            }
-        }
-    }
+    // (3), then the bias and the ReLU, or the gate.
+    auto bias_of = [&](int b) { return bias ? hn::LoadU(d, bias + b * lanes) : zero; };
+    if (gate)
+        OutputTiles(
+            out, s, blocks, w, h, plane, ty, tx0, tiles, [&](V v, int b, std::ptrdiff_t at) {
+                const V kept = hn::Add(v, bias_of(b));
+                return hn::IfThenElseZero(hn::Gt(hn::LoadU(d, gate + b * plane + at), zero), kept);
+            });
+    else if (relu)
+        OutputTiles(out, s, blocks, w, h, plane, ty, tx0, tiles, [&](V v, int b, std::ptrdiff_t) {
+            return hn::Max(hn::Add(v, bias_of(b)), zero);
+        });
+    else
+        OutputTiles(out, s, blocks, w, h, plane, ty, tx0, tiles,
+                    [&](V v, int b, std::ptrdiff_t) { return hn::Add(v, bias_of(b)); });
 }
 
 void Convolve(float* out, const BlockedImage& x, const float* kernel, int outputs,
-              const float* bias, bool relu, int row_begin, int row_end) {
+              const float* bias, bool relu, const float* gate, int row_begin, int row_end) {
     const int lanes = Lanes();
     const int in_blocks = (x.channels + lanes - 1) / lanes;
     const int blocks = (outputs + lanes - 1) / lanes;
@@ -242,20 +220,13 @@ void Convolve(float* out, const BlockedImage& x, const float* kernel, int output
     const int tiles_x = (x.width + kTile - 1) / kTile;
     for (int ty = row_begin / kTile; ty < (row_end + kTile - 1) / kTile; ++ty)
         for (int tx = 0; tx < tiles_x; tx += kGroupTiles)
-            Group(out, x, kernel, outputs, bias, relu, ty, tx, std::min(kGroupTiles, tiles_x - tx),
-                  s);
+            Group(out, x, kernel, outputs, bias, relu, gate, ty, tx,
+                  std::min(kGroupTiles, tiles_x - tx), s);
 }
 
-// K = G g G' for each output o and input i,
-//   G = [1/4 0 0; -1/6 -1/6 -1/6; -1/6 1/6 -1/6; 1/24 1/12 1/6; 1/24 -1/12 1/6; 0 0 1],
-// in double, then rounded once.
+// K = G g G' for each output o and input i, in double, then rounded once.
 void PackKernel(float* packed, const float* oihw, int inputs, int outputs) {
-    constexpr double kG[kSpan][3] = {{1.0 / 4, 0, 0},
-                                     {-1.0 / 6, -1.0 / 6, -1.0 / 6},
-                                     {-1.0 / 6, 1.0 / 6, -1.0 / 6},
-                                     {1.0 / 24, 1.0 / 12, 1.0 / 6},
-                                     {1.0 / 24, -1.0 / 12, 1.0 / 6},
-                                     {0, 0, 1}};
+    constexpr auto& kG = sspc::winograd::kG;
     const int lanes = Lanes();
     const int blocks = (outputs + lanes - 1) / lanes;
     std::fill(packed, packed + detail::packed_floats(inputs, outputs, lanes), 0.0f);
@@ -294,8 +265,8 @@ void pack_convolution_kernel(float* packed, const float* oihw, int inputs, int o
 }
 
 void convolve(float* out, const BlockedImage& x, const float* kernel, int outputs,
-              const float* bias, bool relu, int row_begin, int row_end) {
-    HWY_DYNAMIC_DISPATCH(Convolve)(out, x, kernel, outputs, bias, relu, row_begin, row_end);
+              const float* bias, bool relu, const float* gate, int row_begin, int row_end) {
+    HWY_DYNAMIC_DISPATCH(Convolve)(out, x, kernel, outputs, bias, relu, gate, row_begin, row_end);
 }
 
 }  // namespace sspc

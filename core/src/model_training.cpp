@@ -60,10 +60,10 @@ void gather_network_input(float* dst, const HalfFrame& half, const std::vector<P
         }
 }
 
-// Patch images per network pass in training: 4 keep a 128^2 pass's activations near the
-// caches, which is faster than passing a whole batch at once (RESULTS.md, "Figures behind
-// constants of the code").
-constexpr int kImagesPerNetworkPass = 4;
+// Patch images per network pass in training: 2 keep a 128^2 pass's activations (the
+// paper's network: ~20 MB) in the last-level cache, which is faster than passing a whole
+// batch at once or 4 (RESULTS.md, "Figures behind constants of the code").
+constexpr int kImagesPerNetworkPass = 2;
 
 // One network's training state and its step.
 struct Trainer {
@@ -122,7 +122,9 @@ struct Trainer {
                     if (run.source < 0) computed.push_back({run.x, run.y, run.count});
                 combine_train(g, l, is_a ? a : b, is_a ? b : a, layout, window, r, computed,
                               params + i * out_size, scale);
-                for (const PatchRun& run : image_runs) {
+#pragma omp parallel for schedule(static)
+                for (size_t j = 0; j < image_runs.size(); ++j) {
+                    const PatchRun& run = image_runs[j];
                     if (run.source < 0) continue;
                     const Region& from = regions[size_t(run.source)];
                     const size_t at = size_t(run.y - r.y) * p + size_t(run.x - r.x);

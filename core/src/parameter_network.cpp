@@ -105,10 +105,11 @@ void add_bias(float* data, const memory::dims& dims, tag t, const float* bias, b
 }
 
 // One image's pass back through a layer's output (channel blocks of `block` over `plane`
-// pixels): for a hidden layer (activation given) through its ReLU, zero where the unit was
-// off; then the bias gradient, each channel's sum over the pixels in a fixed order (four
-// interleaved partial sums, so that the adds do not wait on each other). Inlined with a
-// constant block where the layout has one, so that the pixel loop vectorises.
+// pixels): with `activation` (a hidden layer's, where no gated pass did it) through its
+// ReLU, zero where the unit was off; then, with `bias_gradient` (where our weight gradient
+// does not take it), each channel's sum over the pixels in a fixed order (four interleaved
+// partial sums, so that the adds do not wait on each other). Inlined with a constant block
+// where the layout has one, so that the pixel loop vectorises.
 [[gnu::always_inline]] inline void relu_bias_backward(float* diff, const float* activation,
                                                       memory::dim channels, memory::dim plane,
                                                       memory::dim block, float* bias_gradient) {
@@ -119,6 +120,7 @@ void add_bias(float* data, const memory::dims& dims, tag t, const float* bias, b
             const float* a = activation + b * plane * block;
             for (memory::dim i = 0; i < plane * block; ++i) p[i] = a[i] > 0.0f ? p[i] : 0.0f;
         }
+        if (!bias_gradient) continue;
         float sums[kPartial][kMaxChannelBlock] = {};
         memory::dim i = 0;
         for (; i + kPartial <= plane; i += kPartial)
@@ -135,10 +137,9 @@ void add_bias(float* data, const memory::dims& dims, tag t, const float* bias, b
 // not depend on which thread computed which piece), and returns it.
 float* sum_pieces(std::vector<float>& pieces, int count, size_t stride) {
     float* total = pieces.data();
-    for (int n = 1; n < count; ++n) {
-        const float* p = pieces.data() + size_t(n) * stride;
-        for (size_t i = 0; i < stride; ++i) total[i] += p[i];
-    }
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < stride; ++i)
+        for (int n = 1; n < count; ++n) total[i] += pieces[size_t(n) * stride + i];
     return total;
 }
 
@@ -169,7 +170,8 @@ struct ConvPass {
     memory::desc in_one, out_one;           // one image's input and output
     memory::desc scratchpad_one;
     // own: K packed (pack_convolution_kernel), the bias padded to whole channel blocks, the
-    // channels of in and out, and whether the layer's ReLU follows.
+    // channels of in and out, and whether the layer's ReLU follows. An own backward-data
+    // pass also takes the ReLU of the layer it goes back into (run()'s gate).
     std::vector<float> own_kernel, own_bias;
     int inputs = 0, outputs = 0;
     bool relu = false;
@@ -234,7 +236,8 @@ struct ParameterNetwork::Impl {
     Plan* last_training = nullptr;
     int version = 0;  // bumped by every Adam step: reorders of master weights are cached
     int adam_t = 0;
-    std::vector<float> plain_gradient;  // one layer's gradient of one backward pass, OIHW
+    std::vector<float> plain_gradient;       // one layer's gradient of one backward pass, OIHW
+    std::vector<float> plain_bias_gradient;  // and its bias's, from own_weight_gradient()
     // The weight gradient's pieces (an image's, or a band of its rows'), then their sum.
     std::vector<float> piece_gradients;
     std::vector<float> per_image_bias;  // each image's bias gradient, then summed
@@ -250,9 +253,9 @@ struct ParameterNetwork::Impl {
     static void plan_own(ConvPass& pass, bool transposed, bool bias, bool relu, int inputs,
                          int outputs);
     void run(const ConvPass& pass, const memory& in, const memory& out, const memory& bias,
-             Plan& plan);
-    static void run_own(const ConvPass& pass, const memory& in, const memory& out,
-                        const Plan& plan);
+             Plan& plan, const memory* gate = nullptr);
+    static void run_own(const ConvPass& pass, const memory& in, const memory& out, const Plan& plan,
+                        const memory* gate);
     template <class Fn>
     void for_each_image(Plan& plan, const memory::desc& scratchpad, Fn&& fn);
     // Whether the plan's images share evenly among the threads: then each image runs on one
@@ -604,12 +607,13 @@ void ParameterNetwork::Impl::for_each_image(Plan& plan, const memory::desc& scra
 
 // Runs `pass` over a batch: one image per thread where the images share evenly among the
 // threads (the same bits as batch-wide: no convolution pass splits a sum between threads);
-// else batch-wide.
+// else batch-wide. `gate` (out's shape and layout) is applied by our kernel only
+// (convolve()); oneDNN's passes leave it to the caller.
 void ParameterNetwork::Impl::run(const ConvPass& pass, const memory& in, const memory& out,
-                                 const memory& bias, Plan& plan) {
+                                 const memory& bias, Plan& plan, const memory* gate) {
     const int batch = plan.batch;
     if (pass.kernel == ConvPass::Kernel::own) {
-        run_own(pass, in, out, plan);
+        run_own(pass, in, out, plan, gate);
         return;
     }
     if (!images_share_evenly(plan)) {
@@ -634,16 +638,17 @@ void ParameterNetwork::Impl::run(const ConvPass& pass, const memory& in, const m
 // not divisible by the thread count still shares evenly.
 constexpr int kRowPieces = 4;
 
-// Runs `pass` on our kernel over a batch, each piece of each image's rows (pairs of rows:
-// the kernel's tiles) by one thread. Each output is computed once, the same way whichever
-// thread computes it.
+// Runs `pass` on our kernel over a batch, each piece of each image's rows (whole tile rows
+// of the kernel) by one thread. Each output is computed once, the same way whichever thread
+// computes it.
 void ParameterNetwork::Impl::run_own(const ConvPass& pass, const memory& in, const memory& out,
-                                     const Plan& plan) {
+                                     const Plan& plan, const memory* gate) {
     const int batch = plan.batch, height = plan.height, width = plan.width;
     const size_t in_floats = in.get_desc().get_size() / sizeof(float) / size_t(batch);
     const size_t out_floats = out.get_desc().get_size() / sizeof(float) / size_t(batch);
     const float* in_base = static_cast<const float*>(in.get_data_handle());
     float* out_base = static_cast<float*>(out.get_data_handle());
+    const float* gate_base = gate ? static_cast<const float*>(gate->get_data_handle()) : nullptr;
     const int pieces = batch * kRowPieces;
     const float* bias = pass.own_bias.empty() ? nullptr : pass.own_bias.data();
 #pragma omp parallel for schedule(static)
@@ -651,8 +656,8 @@ void ParameterNetwork::Impl::run_own(const ConvPass& pass, const memory& in, con
         const int n = piece / kRowPieces, k = piece % kRowPieces;
         const BlockedImage x{in_base + size_t(n) * in_floats, pass.inputs, height, width};
         convolve(out_base + size_t(n) * out_floats, x, pass.own_kernel.data(), pass.outputs, bias,
-                 pass.relu, band_first_row(k, kRowPieces, height),
-                 band_first_row(k + 1, kRowPieces, height));
+                 pass.relu, gate_base ? gate_base + size_t(n) * out_floats : nullptr,
+                 band_first_row(k, kRowPieces, height), band_first_row(k + 1, kRowPieces, height));
     }
 }
 
@@ -814,8 +819,8 @@ void ParameterNetwork::Impl::upload_weights(Plan& plan) {
                     std::copy(layer.bias.begin(), layer.bias.end(), pass->own_bias.begin());
                 continue;
             }
-            if (pass->wants_transposed() && t.empty()) {
-                t = transpose(layer);
+            if (pass->wants_transposed() && !transposed) {
+                if (t.empty()) t = transpose(layer);
                 transposed =
                     memory({{layer.in, layer.out, 3, 3}, dt::f32, tag::oihw}, engine, t.data());
             }
@@ -855,8 +860,9 @@ const float* ParameterNetwork::forward(const float* input, int batch, int height
     return static_cast<const float*>(plan.user_output.get_data_handle());
 }
 
-// Layer `s`'s weight gradient of this pass into plain_gradient (OIHW): each piece of each
-// image's rows by one thread, then the pieces summed in order.
+// Layer `s`'s weight and bias gradient of this pass into plain_gradient (OIHW) and
+// plain_bias_gradient: each piece of each image's rows by one thread, then the pieces summed
+// in order.
 void ParameterNetwork::Impl::own_weight_gradient(const Plan::Step& s, const Layer& layer, int batch,
                                                  size_t image_floats, const float* diff_base) {
     const memory::dims dims = s.diff_dst.get_desc().dims();
@@ -875,9 +881,11 @@ void ParameterNetwork::Impl::own_weight_gradient(const Plan::Step& s, const Laye
                         band_first_row(k, kRowPieces, height),
                         band_first_row(k + 1, kRowPieces, height));
     }
+    const float* total = sum_pieces(piece_gradients, pieces, floats);
     std::fill(plain_gradient.begin(), plain_gradient.end(), 0.0f);
-    add_to_oihw(plain_gradient.data(), sum_pieces(piece_gradients, pieces, floats), layer.in,
-                layer.out);
+    add_to_oihw(plain_gradient.data(), total, layer.in, layer.out);
+    plain_bias_gradient.assign(size_t(layer.out), 0.0f);
+    add_to_bias(plain_bias_gradient.data(), total, layer.in, layer.out);
 }
 
 void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
@@ -893,7 +901,13 @@ void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
     for (size_t l = m.layers.size(); l-- > 0;) {
         Plan::Step& s = plan.steps[l];
         Layer& layer = m.layers[l];
-        // Through this layer's ReLU and its bias, image by image.
+        // Through this layer's ReLU and its bias, image by image, except what our kernels
+        // do: an own backward-data pass of the layer above applied the ReLU (its gate), and
+        // our weight gradient sums the bias gradient.
+        const bool hidden = l + 1 < m.layers.size();
+        const bool gated =
+            hidden && plan.steps[l + 1].backward_data.kernel == ConvPass::Kernel::own;
+        const bool own_bias = s.own_weight_gradient;
         const int batch = plan.batch;
         const memory::dims dims = s.diff_dst.get_desc().dims();
         const memory::dim block = channel_block(layout_tag(s.diff_dst.get_desc(), dims), layer.out);
@@ -901,28 +915,32 @@ void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
         const size_t image_floats = s.diff_dst.get_desc().get_size() / sizeof(float) / batch;
         float* diff_base = static_cast<float*>(s.diff_dst.get_data_handle());
         const float* dst_base =
-            l + 1 < m.layers.size() ? static_cast<const float*>(s.dst.get_data_handle()) : nullptr;
+            hidden && !gated ? static_cast<const float*>(s.dst.get_data_handle()) : nullptr;
         std::vector<float>& bias_sums = m.per_image_bias;
         bias_sums.resize(size_t(batch) * size_t(layer.out));
+        if (dst_base || !own_bias) {
 #pragma omp parallel for schedule(static)
-        for (int n = 0; n < batch; ++n) {
-            float* diff = diff_base + size_t(n) * image_floats;
-            const float* act = dst_base ? dst_base + size_t(n) * image_floats : nullptr;
-            float* sums = bias_sums.data() + size_t(n) * size_t(layer.out);
-            if (block == 16)
-                relu_bias_backward(diff, act, layer.out, plane, 16, sums);
-            else if (block == 8)
-                relu_bias_backward(diff, act, layer.out, plane, 8, sums);
-            else
-                relu_bias_backward(diff, act, layer.out, plane, block, sums);
+            for (int n = 0; n < batch; ++n) {
+                float* diff = diff_base + size_t(n) * image_floats;
+                const float* act = dst_base ? dst_base + size_t(n) * image_floats : nullptr;
+                float* sums = own_bias ? nullptr : bias_sums.data() + size_t(n) * size_t(layer.out);
+                if (block == 16)
+                    relu_bias_backward(diff, act, layer.out, plane, 16, sums);
+                else if (block == 8)
+                    relu_bias_backward(diff, act, layer.out, plane, 8, sums);
+                else
+                    relu_bias_backward(diff, act, layer.out, plane, block, sums);
+            }
         }
-        // This pass's bias gradient, summed in image order, then added (as the weights' are).
-        for (int i = 0; i < layer.out; ++i) {
-            float pass_sum = 0.0f;
-            for (int n = 0; n < batch; ++n)
-                pass_sum += bias_sums[size_t(n) * size_t(layer.out) + size_t(i)];
-            layer.grad_bias[size_t(i)] += pass_sum;
-        }
+        // This pass's bias gradient, summed in image order (or taken from our weight
+        // gradient's pieces, below), then added (as the weights' are).
+        if (!own_bias)
+            for (int i = 0; i < layer.out; ++i) {
+                float pass_sum = 0.0f;
+                for (int n = 0; n < batch; ++n)
+                    pass_sum += bias_sums[size_t(n) * size_t(layer.out) + size_t(i)];
+                layer.grad_bias[size_t(i)] += pass_sum;
+            }
         // This pass's weight gradient in OIHW, added to the accumulated one below.
         std::vector<float>& plain = m.plain_gradient;
         plain.resize(layer.grad_weights.size());
@@ -930,6 +948,8 @@ void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
         if (s.bwd_src != s.src) m.reorder(s.src, s.bwd_src);
         if (s.own_weight_gradient) {
             m.own_weight_gradient(s, layer, batch, image_floats, diff_base);
+            for (int i = 0; i < layer.out; ++i)
+                layer.grad_bias[size_t(i)] += m.plain_bias_gradient[size_t(i)];
         } else if (!per_image) {
             s.bwd_weights.execute(m.stream, {{DNNL_ARG_SRC, s.bwd_src},
                                              {DNNL_ARG_DIFF_DST, s.diff_dst},
@@ -962,7 +982,9 @@ void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
         }
         m.stream.wait();
         for (size_t i = 0; i < plain.size(); ++i) layer.grad_weights[i] += plain[i];
-        if (l > 0) m.run(s.backward_data, s.diff_dst, s.diff_src, {}, plan);
+        // Into layer l - 1's outputs, through its ReLU where our kernel runs the pass: the
+        // units that were on are where layer l's input (their output) is > 0.
+        if (l > 0) m.run(s.backward_data, s.diff_dst, s.diff_src, {}, plan, &s.src);
     }
     m.stream.wait();
 }

@@ -1,15 +1,13 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The 3×3 weight gradient by Winograd's F(2×2, 3×3) (Lavin and Gray, "Fast Algorithms for
-// Convolutional Neural Networks", 2016), written once with Highway and dispatched per
-// target. A 2×2 tile of outputs of the correlation with a 3×3 kernel g is
-//   Y = A' [(G g G') ⊙ (B' d B)] A
-// over the 4×4 inputs d around it, B' = [1 0 -1 0; 0 1 1 0; 0 -1 1 0; 0 1 0 -1],
-// G = [1 0 0; 1/2 1/2 1/2; 1/2 -1/2 1/2; 0 0 1], A' = [1 1 1 0; 0 1 -1 -1]; so, given the
-// outputs' gradients dY, g's gradient is
+// The 3×3 weight gradient by Winograd's F(4×4, 3×3) (winograd-inl.h), written once with
+// Highway and dispatched per target. As a 4×4 tile of outputs of the correlation with a
+// 3×3 kernel g is Y = A' [(G g G') ⊙ (B' d B)] A, given the outputs' gradients dY, g's
+// gradient is
 //   dg = G' [sum over the tiles of (A dY A') ⊙ (B' d B)] G,
-// 16 products per tile and pair of channels where the direct sum takes 36. The kernel sums
+// 36 products per tile and pair of channels where the direct sum takes 144. The kernel sums
 // the tiles' products position by position (numbered row by row); add_to_oihw() applies
-// G' . G once to the sum.
+// G' . G once to the sum. The bias gradient, each output channel's sum over the pixels,
+// comes with it: the gradient transform reads every output gradient once.
 //
 // One tile row at a time, its tiles' transforms go into a scratch (position by position);
 // then for each position the sums over the row's tiles, the lanes being output channels: each
@@ -29,14 +27,20 @@
 #include <cstddef>
 
 #include "weight_gradient.hpp"
+#include "winograd-inl.h"
 
 #ifndef SSPC_WEIGHT_GRADIENT_SHARED_
 #define SSPC_WEIGHT_GRADIENT_SHARED_
 namespace sspc::detail {
-constexpr int kPositions = 16;  // of a transformed 4×4 tile
-// Floats of a partial: a vector per position, input channel and output block.
-inline std::size_t partial_floats(int inputs, int outputs, int lanes) {
+using winograd::kPositions;
+// A partial: a vector per position, input channel and output block, then the bias
+// gradient's vector per output block.
+inline std::size_t bias_offset(int inputs, int outputs, int lanes) {
     return std::size_t(kPositions) * std::size_t(inputs) *
+           std::size_t((outputs + lanes - 1) / lanes) * std::size_t(lanes);
+}
+inline std::size_t partial_floats(int inputs, int outputs, int lanes) {
+    return bias_offset(inputs, outputs, lanes) +
            std::size_t((outputs + lanes - 1) / lanes) * std::size_t(lanes);
 }
 }  // namespace sspc::detail
@@ -48,7 +52,12 @@ namespace hn = hwy::HWY_NAMESPACE;
 
 using D = hn::ScalableTag<float>;
 using V = hn::Vec<D>;
-using detail::kPositions;
+using sspc::winograd::kPositions;
+using sspc::winograd::kSpan;
+using sspc::winograd::kTile;
+using winograd::GradientLine;
+using winograd::PrefetchRows;
+using winograd::TransformInput;
 
 // A tile row's transforms: u[p][t][input channels], v[p][t][output channels] (each padded to
 // whole blocks), for `tiles` tiles; position p's at p * u_p (v_p) floats.
@@ -112,66 +121,31 @@ HWY_INLINE void AllTileSums(float* partial, const RowTransforms& r, int inputs, 
     TileSumsOfRest<kBlocks, std::bit_floor(unsigned(kInputs))>(partial, r, inputs, blocks, ob, i);
 }
 
-// One tile's inputs d, the 4×4 pixels from (y0, x0) of the w × h channel block at `block`
-// (with kEdge, those outside the image are 0), transformed to B' d B, position p's vector
-// at up[p * p_stride]. Row i of B' takes two rows of d: those two are loaded for it, so that
-// few values live.
-template <bool kEdge>
-HWY_INLINE void TransformInput(D d, float* up, std::ptrdiff_t p_stride, const float* block, int y0,
-                               int x0, int w, int h) {
-    const int lanes = int(hn::Lanes(d));
-    auto load_row = [&](int r, V(&row)[4]) {
-        for (int c = 0; c < 4; ++c) {
-            const int yy = y0 + r, xx = x0 + c;
-            if (kEdge && (yy < 0 || yy >= h || xx < 0 || xx >= w))
-                row[c] = hn::Zero(d);
-            else
-                row[c] = hn::LoadU(d, block + (std::ptrdiff_t(yy) * w + xx) * lanes);
-        }
-    };
-    // The columns of one row f of B' d: f B.
-    auto store_row = [&](const V(&f)[4]) {
-        hn::StoreU(hn::Sub(f[0], f[2]), d, up), up += p_stride;
-        hn::StoreU(hn::Add(f[1], f[2]), d, up), up += p_stride;
-        hn::StoreU(hn::Sub(f[2], f[1]), d, up), up += p_stride;
-        hn::StoreU(hn::Sub(f[1], f[3]), d, up), up += p_stride;
-    };
-    V a[4], b[4], f[4], g[4];
-    load_row(0, a), load_row(2, b);
-    for (int c = 0; c < 4; ++c) f[c] = hn::Sub(a[c], b[c]);  // d0 - d2
-    store_row(f);
-    load_row(1, a);
-    for (int c = 0; c < 4; ++c) f[c] = hn::Add(a[c], b[c]), g[c] = hn::Sub(b[c], a[c]);
-    store_row(f);  // d1 + d2
-    store_row(g);  // d2 - d1
-    load_row(3, b);
-    for (int c = 0; c < 4; ++c) f[c] = hn::Sub(a[c], b[c]);  // d1 - d3
-    store_row(f);
-}
-
-// One tile's output gradients, the 2×2 pixels from (y0, x0) of the w × h channel block at
-// `block` (0 outside the image), transformed to A dY A', A = [1 0; 1 1; 1 -1; 0 -1],
-// position p's vector at vp[p * p_stride].
+// One tile's output gradients, the 4×4 pixels from (y0, x0) of the w × h channel block at
+// `block` (0 outside the image), transformed to A dY A', position p's vector at
+// vp[p * p_stride], and their sum added to the vector at `sum`; `rows` is a scratch of
+// kPositions vectors.
 HWY_INLINE void TransformGradient(D d, float* vp, std::ptrdiff_t p_stride, const float* block,
-                                  int y0, int x0, int w, int h) {
+                                  int y0, int x0, int w, int h, float* rows, float* sum) {
     const int lanes = int(hn::Lanes(d));
-    auto at = [&](int a, int b) {
-        const int yy = y0 + a, xx = x0 + b;
-        if (yy >= h || xx >= w) return hn::Zero(d);
-        return hn::LoadU(d, block + (std::ptrdiff_t(yy) * w + xx) * lanes);
-    };
-    const V g00 = at(0, 0), g01 = at(0, 1), g10 = at(1, 0), g11 = at(1, 1);
-    // A dY: rows dY0, dY0 + dY1, dY0 - dY1, -dY1; then each row's two columns the same way.
-    const V rows[4][2] = {{g00, g01},
-                          {hn::Add(g00, g10), hn::Add(g01, g11)},
-                          {hn::Sub(g00, g10), hn::Sub(g01, g11)},
-                          {hn::Neg(g10), hn::Neg(g11)}};
-    for (int r = 0; r < 4; ++r) {
-        const V c0 = rows[r][0], c1 = rows[r][1];
-        hn::StoreU(c0, d, vp), vp += p_stride;
-        hn::StoreU(hn::Add(c0, c1), d, vp), vp += p_stride;
-        hn::StoreU(hn::Sub(c0, c1), d, vp), vp += p_stride;
-        hn::StoreU(hn::Neg(c1), d, vp), vp += p_stride;
+    V tile_sum = hn::Zero(d);
+    for (int r = 0; r < kTile; ++r) {  // dY A': each row's columns combined
+        V y[kTile], m[kSpan];
+        for (int c = 0; c < kTile; ++c) {
+            const int yy = y0 + r, xx = x0 + c;
+            y[c] = yy < h && xx < w ? hn::LoadU(d, block + (std::ptrdiff_t(yy) * w + xx) * lanes)
+                                    : hn::Zero(d);
+        }
+        GradientLine(d, y, m);
+        for (int c = 0; c < kSpan; ++c) hn::Store(m[c], d, rows + (r * kSpan + c) * lanes);
+        tile_sum = hn::Add(tile_sum, hn::Add(hn::Add(y[0], y[1]), hn::Add(y[2], y[3])));
+    }
+    hn::StoreU(hn::Add(hn::LoadU(d, sum), tile_sum), d, sum);
+    for (int c = 0; c < kSpan; ++c) {  // then each column's rows
+        V y[kTile], m[kSpan];
+        for (int r = 0; r < kTile; ++r) y[r] = hn::Load(d, rows + (r * kSpan + c) * lanes);
+        GradientLine(d, y, m);
+        for (int r = 0; r < kSpan; ++r) hn::StoreU(m[r], d, vp + (r * kSpan + c) * p_stride);
     }
 }
 
@@ -183,29 +157,39 @@ void WeightGradient(float* partial, const BlockedImage& x, const BlockedImage& g
     const int blocks = (g.channels + lanes - 1) / lanes;
     const std::ptrdiff_t plane = std::ptrdiff_t(h) * w * lanes;
     std::fill(partial, partial + detail::partial_floats(x.channels, g.channels, lanes), 0.0f);
+    float* const bias = partial + detail::bias_offset(x.channels, g.channels, lanes);
     RowTransforms r;
-    r.tiles = (w + 1) / 2, r.u_stride = in_blocks * lanes, r.v_stride = blocks * lanes;
+    r.tiles = (w + kTile - 1) / kTile, r.u_stride = in_blocks * lanes, r.v_stride = blocks * lanes;
     r.u_p = std::ptrdiff_t(r.tiles) * r.u_stride + kPositionPadding;
     r.v_p = std::ptrdiff_t(r.tiles) * r.v_stride + kPositionPadding;
     const auto u = hwy::AllocateAligned<float>(size_t(kPositions * r.u_p));
     const auto v = hwy::AllocateAligned<float>(size_t(kPositions * r.v_p));
+    const auto rows = hwy::AllocateAligned<float>(size_t(kPositions) * lanes);
     r.u = u.get(), r.v = v.get();
-    for (int ty = row_begin / 2; ty < (row_end + 1) / 2; ++ty) {
-        const int y0 = 2 * ty - 1;
+    for (int ty = row_begin / kTile; row_begin < row_end && kTile * ty < row_end; ++ty) {
+        const int y0 = kTile * ty - 1;
         for (int t = 0; t < r.tiles; ++t) {
-            const int x0 = 2 * t - 1;
-            const bool inside = y0 >= 0 && y0 + 4 <= h && x0 >= 0 && x0 + 4 <= w;
+            const int x0 = kTile * t - 1;
+            const bool inside = y0 >= 0 && y0 + kSpan <= h && x0 >= 0 && x0 + kSpan <= w;
             for (int ib = 0; ib < in_blocks; ++ib) {
                 float* up = r.u + std::ptrdiff_t(t) * r.u_stride + ib * lanes;
+                const float* block = x.data + ib * plane;
                 if (inside)
-                    TransformInput<false>(d, up, r.u_p, x.data + ib * plane, y0, x0, w, h);
+                    TransformInput<false>(d, up, r.u_p, block, y0, x0, w, h, rows.get());
                 else
-                    TransformInput<true>(d, up, r.u_p, x.data + ib * plane, y0, x0, w, h);
+                    TransformInput<true>(d, up, r.u_p, block, y0, x0, w, h, rows.get());
             }
             for (int b = 0; b < blocks; ++b)
                 TransformGradient(d, r.v + std::ptrdiff_t(t) * r.v_stride + b * lanes, r.v_p,
-                                  g.data + b * plane, 2 * ty, 2 * t, w, h);
+                                  g.data + b * plane, kTile * ty, kTile * t, w, h, rows.get(),
+                                  bias + b * lanes);
         }
+        // The next tile row's inputs and gradients, on their way from memory while the sums
+        // multiply.
+        for (int ib = 0; ib < in_blocks; ++ib)
+            PrefetchRows(x.data + ib * plane, w, h, y0 + kTile, y0 + kTile + kSpan, 0, w);
+        for (int b = 0; b < blocks; ++b)
+            PrefetchRows(g.data + b * plane, w, h, kTile * (ty + 1), kTile * (ty + 2), 0, w);
         int ob = 0;
         for (; ob + 2 <= blocks; ob += 2) AllTileSums<2>(partial, r, x.channels, blocks, ob);
         if (ob < blocks) AllTileSums<1>(partial, r, x.channels, blocks, ob);
@@ -228,27 +212,34 @@ void weight_gradient(float* partial, const BlockedImage& x, const BlockedImage& 
     HWY_DYNAMIC_DISPATCH(WeightGradient)(partial, x, g, row_begin, row_end);
 }
 
-// dW = G' M G for each output o and input i, M the partial's 4×4 sums (in double: the
+// dW = G' M G for each output o and input i, M the partial's 6×6 sums (in double: the
 // transform's sums cancel where the positions' sums do).
 void add_to_oihw(float* oihw, const float* partial, int inputs, int outputs) {
+    using winograd::kG, winograd::kSpan;
     const int lanes = image_block();
     const int blocks = (outputs + lanes - 1) / lanes;
-    constexpr double kG[4][3] = {{1, 0, 0}, {0.5, 0.5, 0.5}, {0.5, -0.5, 0.5}, {0, 0, 1}};
+#pragma omp parallel for schedule(static)
     for (int o = 0; o < outputs; ++o)
         for (int i = 0; i < inputs; ++i) {
-            double m[4][4];
-            for (int p = 0; p < detail::kPositions; ++p)
-                m[p / 4][p % 4] = partial[((std::size_t(p) * inputs + i) * blocks + o / lanes) *
-                                              std::size_t(lanes) +
-                                          std::size_t(o % lanes)];
+            double m[kSpan][kSpan];
+            for (int p = 0; p < winograd::kPositions; ++p)
+                m[p / kSpan][p % kSpan] =
+                    partial[((std::size_t(p) * inputs + i) * blocks + o / lanes) *
+                                std::size_t(lanes) +
+                            std::size_t(o % lanes)];
             for (int k = 0; k < 3; ++k)
                 for (int l = 0; l < 3; ++l) {
                     double sum = 0.0;
-                    for (int p = 0; p < 4; ++p)
-                        for (int q = 0; q < 4; ++q) sum += kG[p][k] * m[p][q] * kG[q][l];
+                    for (int p = 0; p < kSpan; ++p)
+                        for (int q = 0; q < kSpan; ++q) sum += kG[p][k] * m[p][q] * kG[q][l];
                     oihw[(std::size_t(o) * inputs + i) * 9 + std::size_t(k * 3 + l)] += float(sum);
                 }
         }
+}
+
+void add_to_bias(float* bias, const float* partial, int inputs, int outputs) {
+    const float* sums = partial + detail::bias_offset(inputs, outputs, image_block());
+    for (int o = 0; o < outputs; ++o) bias[o] += sums[o];
 }
 
 }  // namespace sspc
