@@ -118,8 +118,8 @@ HWY_INLINE void TransformInput(D d, float* up, std::ptrdiff_t p_stride, const fl
 
 // Asks for rows [y_begin, y_end) × columns [x_begin, x_end) of the w × h channel block at
 // `block` (clipped to the image) to be brought into the cache: the transforms read a few
-// rows at a time, which in the network's passes come from memory, and the hardware's
-// prefetcher does not run ahead of that many short streams.
+// pixels of 6 rows at a time, which in the network's passes come from memory, and without
+// this their loads stalled (benchmarks/RESULTS.md, "Sixth round").
 HWY_INLINE void PrefetchRows(const float* block, int w, int h, int y_begin, int y_end, int x_begin,
                              int x_end) {
     const int lanes = int(hn::Lanes(D()));
