@@ -111,12 +111,12 @@ struct Scratch {
     float* rows;
 };
 
-// Step (3) for the group's `tiles` tiles: Y = A' m A, then out = finish(Y, b, at) for output
-// block b at offset `at` of its plane (a compile-time choice, so that each pass's loop
-// holds only what it needs).
+// Step (3) for the group's `tiles` tiles: Y = A' m A plus `bias` (if given), then
+// out = finish(that, b, at) for output block b at offset `at` of its plane (a compile-time
+// choice, so that each pass's loop holds only what it needs).
 template <class Finish>
-HWY_INLINE void OutputTiles(float* out, const Scratch& s, int blocks, int w, int h,
-                            std::ptrdiff_t plane, int ty, int tx0, int tiles,
+HWY_INLINE void OutputTiles(float* out, const Scratch& s, const float* bias, int blocks, int w,
+                            int h, std::ptrdiff_t plane, int ty, int tx0, int tiles,
                             const Finish& finish) {
     const D d;
     const int lanes = int(hn::Lanes(d));
@@ -133,6 +133,7 @@ HWY_INLINE void OutputTiles(float* out, const Scratch& s, int blocks, int w, int
                 for (int a = 0; a < kTile; ++a)
                     hn::Store(y[a], d, s.rows + (a * kSpan + c) * lanes);
             }
+            const V bv = bias ? hn::LoadU(d, bias + b * lanes) : hn::Zero(d);
             float* o = out + b * plane;
             for (int a = 0; a < kTile && oy + a < h; ++a) {  // then each row's columns
                 V row[kSpan], y[kTile];
@@ -141,7 +142,7 @@ HWY_INLINE void OutputTiles(float* out, const Scratch& s, int blocks, int w, int
                 OutputLine(d, row, y);
                 for (int c = 0; c < kTile && ox + c < w; ++c) {
                     const std::ptrdiff_t at = (std::ptrdiff_t(oy + a) * w + ox + c) * lanes;
-                    hn::StoreU(finish(y[c], b, at), d, o + at);
+                    hn::StoreU(finish(hn::Add(y[c], bv), b, at), d, o + at);
                 }
             }
         }
@@ -190,21 +191,18 @@ void Group(float* out, const BlockedImage& x, const float* kernel, int outputs, 
     for (; ob + 2 <= blocks; ob += 2)
         GroupProducts<2>(s.m, s.u, kernel, x.channels, blocks, u_stride, ob, tiles);
     if (ob < blocks) GroupProducts<1>(s.m, s.u, kernel, x.channels, blocks, u_stride, ob, tiles);
-    // (3), then the bias and the ReLU, or the gate.
-    auto bias_of = [&](int b) { return bias ? hn::LoadU(d, bias + b * lanes) : zero; };
+    // (3) with the bias, then the ReLU or the gate.
     if (gate)
         OutputTiles(
-            out, s, blocks, w, h, plane, ty, tx0, tiles, [&](V v, int b, std::ptrdiff_t at) {
-                const V kept = hn::Add(v, bias_of(b));
-                return hn::IfThenElseZero(hn::Gt(hn::LoadU(d, gate + b * plane + at), zero), kept);
+            out, s, bias, blocks, w, h, plane, ty, tx0, tiles, [&](V v, int b, std::ptrdiff_t at) {
+                return hn::IfThenElseZero(hn::Gt(hn::LoadU(d, gate + b * plane + at), zero), v);
             });
     else if (relu)
-        OutputTiles(out, s, blocks, w, h, plane, ty, tx0, tiles, [&](V v, int b, std::ptrdiff_t) {
-            return hn::Max(hn::Add(v, bias_of(b)), zero);
-        });
+        OutputTiles(out, s, bias, blocks, w, h, plane, ty, tx0, tiles,
+                    [&](V v, int, std::ptrdiff_t) { return hn::Max(v, zero); });
     else
-        OutputTiles(out, s, blocks, w, h, plane, ty, tx0, tiles,
-                    [&](V v, int b, std::ptrdiff_t) { return hn::Add(v, bias_of(b)); });
+        OutputTiles(out, s, bias, blocks, w, h, plane, ty, tx0, tiles,
+                    [](V v, int, std::ptrdiff_t) { return v; });
 }
 
 void Convolve(float* out, const BlockedImage& x, const float* kernel, int outputs,
