@@ -236,8 +236,7 @@ struct ParameterNetwork::Impl {
     Plan* last_training = nullptr;
     int version = 0;  // bumped by every Adam step: reorders of master weights are cached
     int adam_t = 0;
-    std::vector<float> plain_gradient;       // one layer's gradient of one backward pass, OIHW
-    std::vector<float> plain_bias_gradient;  // and its bias's, from own_weight_gradient()
+    std::vector<float> plain_gradient;  // one layer's gradient of one backward pass, OIHW
     // The weight gradient's pieces (an image's, or a band of its rows'), then their sum.
     std::vector<float> piece_gradients;
     std::vector<float> per_image_bias;  // each image's bias gradient, then summed
@@ -264,8 +263,8 @@ struct ParameterNetwork::Impl {
         return plan.batch % omp_get_max_threads() == 0;
     }
     memory::desc first_layer_source(int batch, int height, int width);
-    void own_weight_gradient(const Plan::Step& s, const Layer& layer, int batch,
-                             size_t image_floats, const float* diff_base);
+    void own_weight_gradient(const Plan::Step& s, Layer& layer, int batch, size_t image_floats,
+                             const float* diff_base);
     void upload_weights(Plan& plan);
     void reorder(memory from, memory to) { dnnl::reorder(from, to).execute(stream, from, to); }
 };
@@ -860,10 +859,10 @@ const float* ParameterNetwork::forward(const float* input, int batch, int height
     return static_cast<const float*>(plan.user_output.get_data_handle());
 }
 
-// Layer `s`'s weight and bias gradient of this pass into plain_gradient (OIHW) and
-// plain_bias_gradient: each piece of each image's rows by one thread, then the pieces summed
+// Layer `s`'s weight gradient of this pass into plain_gradient (OIHW), its bias gradient
+// added to the layer's: each piece of each image's rows by one thread, then the pieces summed
 // in order.
-void ParameterNetwork::Impl::own_weight_gradient(const Plan::Step& s, const Layer& layer, int batch,
+void ParameterNetwork::Impl::own_weight_gradient(const Plan::Step& s, Layer& layer, int batch,
                                                  size_t image_floats, const float* diff_base) {
     const memory::dims dims = s.diff_dst.get_desc().dims();
     const int height = int(dims[2]), width = int(dims[3]);
@@ -884,8 +883,7 @@ void ParameterNetwork::Impl::own_weight_gradient(const Plan::Step& s, const Laye
     const float* total = sum_pieces(piece_gradients, pieces, floats);
     std::fill(plain_gradient.begin(), plain_gradient.end(), 0.0f);
     add_to_oihw(plain_gradient.data(), total, layer.in, layer.out);
-    plain_bias_gradient.assign(size_t(layer.out), 0.0f);
-    add_to_bias(plain_bias_gradient.data(), total, layer.in, layer.out);
+    add_to_bias(layer.grad_bias.data(), total, layer.in, layer.out);
 }
 
 void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
@@ -948,8 +946,6 @@ void ParameterNetwork::backward(const float* grad_output, bool deterministic) {
         if (s.bwd_src != s.src) m.reorder(s.src, s.bwd_src);
         if (s.own_weight_gradient) {
             m.own_weight_gradient(s, layer, batch, image_floats, diff_base);
-            for (int i = 0; i < layer.out; ++i)
-                layer.grad_bias[size_t(i)] += m.plain_bias_gradient[size_t(i)];
         } else if (!per_image) {
             s.bwd_weights.execute(m.stream, {{DNNL_ARG_SRC, s.bwd_src},
                                              {DNNL_ARG_DIFF_DST, s.diff_dst},

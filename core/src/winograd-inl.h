@@ -8,7 +8,7 @@
 //   B' = [4 0 -5 0 1 0; 0 -4 -4 1 1 0; 0 4 -4 -1 1 0; 0 -2 -1 2 1 0; 0 2 -1 -2 1 0;
 //         0 4 0 -5 0 1],
 //   A' = [1 1 1 1 1 0; 0 1 -1 2 -2 0; 0 1 1 4 4 0; 0 1 -1 8 -8 1],
-//   G  = kWinogradG below.
+//   G  = kG below.
 // Included once per Highway target (the -inl.h convention: its guard toggles with
 // HWY_TARGET_TOGGLE), after a file's own includes.
 
